@@ -1,0 +1,195 @@
+"""Command-line interface. Thin: parse, call :mod:`fsmrac_cli.api`, print.
+
+Exit codes: 0 ok, 1 a run diverged (or an expectation failed), 2 bad input.
+Heavy modules (numba, scipy, python-control, matplotlib, h5py) are imported
+inside the commands that need them, so ``fsmrac --help`` stays fast.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import sys
+import time
+from pathlib import Path
+from typing import Annotated, List, Optional
+
+import typer
+
+app = typer.Typer(add_completion=False, no_args_is_help=True, rich_markup_mode=None,
+                  help="Fourier-series MRAC experiment tool: scenarios, simulation, traces, plots.")
+
+SetOption = Annotated[Optional[List[str]], typer.Option("--set", help="Override a scenario key: KEY=VALUE (YAML value), repeatable.")]
+NoProgress = Annotated[bool, typer.Option("--no-progress", help="Never show a progress bar.")]
+JsonFlag = Annotated[bool, typer.Option("--json", help="Print a JSON object instead of a table.")]
+
+
+def _fail(message: str, code: int = 2) -> None:
+    typer.echo(f"error: {message}", err=True)
+    raise typer.Exit(code)
+
+
+def _load(path: Path, overrides=None):
+    from .config import load_scenario
+    from .errors import ConfigError
+
+    try:
+        return load_scenario(path, overrides or [])
+    except ConfigError as exc:
+        _fail(str(exc))
+
+
+class _Progress:
+    """A rich bar that appears only after one second, only on a TTY."""
+
+    def __init__(self, label: str, enabled: bool) -> None:
+        self.enabled = enabled and sys.stderr.isatty()
+        self.label = label
+        self.started = time.perf_counter()
+        self.bar = None
+        self.task = None
+
+    def __call__(self, fraction: float) -> None:
+        if not self.enabled:
+            return
+        if self.bar is None:
+            if time.perf_counter() - self.started < 1.0:
+                return
+            from rich.progress import Progress
+
+            self.bar = Progress(transient=True)
+            self.bar.start()
+            self.task = self.bar.add_task(self.label, total=1.0)
+        self.bar.update(self.task, completed=fraction)
+
+    def close(self) -> None:
+        if self.bar is not None:
+            self.bar.stop()
+
+
+def _number(value: float) -> str:
+    return "n/a" if value is None or (isinstance(value, float) and math.isnan(value)) else f"{value:.6g}"
+
+
+@app.command()
+def run(
+    file: Annotated[Path, typer.Argument(help="Scenario YAML file.")],
+    set_: SetOption = None,
+    out: Annotated[Optional[Path], typer.Option("--out", help="Output directory (default output.dir).")] = None,
+    json_: JsonFlag = False,
+    no_plots: Annotated[bool, typer.Option("--no-plots", help="Do not write PNG plots.")] = False,
+    no_progress: NoProgress = False,
+) -> None:
+    """Simulate one scenario; write HDF5 traces and plots; print the metrics."""
+    from .api import run_scenario
+    from .errors import OutputError
+
+    scenario = _load(file, set_)
+    progress = _Progress(f"simulating {scenario.name}", not no_progress and not json_)
+    try:
+        output = run_scenario(scenario, out, plots=False if no_plots else None, progress=progress)
+    except OutputError as exc:
+        _fail(str(exc))
+    finally:
+        progress.close()
+    result = output.result
+    if json_:
+        payload = {
+            "status": result.status,
+            "diverged_at": result.diverged_at,
+            "metrics": {k: (None if math.isnan(v) else v) for k, v in result.metrics.items()},
+            "file": str(output.file),
+            "plots": [str(p) for p in output.plots],
+        }
+        typer.echo(json.dumps(payload, indent=2))
+    else:
+        from rich.console import Console
+        from rich.table import Table
+
+        table = Table(title=f"{scenario.name}: {scenario.controller.kind}, status {result.status}"
+                      + (f" at {result.diverged_at:.4f} s" if result.diverged_at is not None else ""))
+        table.add_column("metric")
+        table.add_column("value", justify="right")
+        for key, value in result.metrics.items():
+            table.add_row(key, _number(value))
+        console = Console()
+        console.print(table)
+        console.print(f"wrote {output.file}" + (f" and {len(output.plots)} plots" if output.plots else ""))
+        if not result.ok:
+            console.print(f"[bold red]diverged[/] at t = {result.diverged_at:.4f} s: "
+                          "the file is marked status=diverged; its metrics cover the run up to then")
+    raise typer.Exit(0 if result.ok else 1)
+
+
+@app.command()
+def validate(files: Annotated[List[Path], typer.Argument(help="Scenario YAML files.")]) -> None:
+    """Check scenario files without running them."""
+    from .config import load_scenario
+    from .errors import ConfigError
+
+    bad = 0
+    for path in files:
+        try:
+            scenario = load_scenario(path)
+        except ConfigError as exc:
+            bad += 1
+            typer.echo(f"error: {exc}", err=True)
+        else:
+            typer.echo(f"ok: {path} ({scenario.name}, {scenario.controller.kind})")
+    raise typer.Exit(2 if bad else 0)
+
+
+@app.command()
+def design(
+    file: Annotated[Path, typer.Argument(help="Scenario YAML file.")],
+    set_: SetOption = None,
+    json_: JsonFlag = False,
+) -> None:
+    """Print the controller design computed from the scenario (Kr, K, P, PB, ...)."""
+    from .api import design_summary
+
+    summary = design_summary(_load(file, set_))
+    if json_:
+        typer.echo(json.dumps(summary, indent=2))
+        return
+    import numpy as np
+
+    for key, value in summary.items():
+        if isinstance(value, list) and value and isinstance(value[0], (list, float, int)):
+            text = np.array2string(np.asarray(value), precision=6, suppress_small=False, max_line_width=110)
+            typer.echo(f"{key} =\n{text}" if "\n" in text else f"{key} = {text}")
+        else:
+            typer.echo(f"{key} = {value}")
+
+
+@app.command()
+def compare(
+    files: Annotated[List[Path], typer.Argument(help="Run files (.h5) to overlay.")],
+    out: Annotated[Path, typer.Option("--out", help="PNG to write.")] = Path("results/compare.png"),
+    title: Annotated[str, typer.Option(help="Figure title.")] = "",
+) -> None:
+    """Overlay the roll angle of several runs (thesis Figures 4.6 and 4.8)."""
+    from .plotting import compare_runs
+    from .storage import check_writable, read_result
+    from .errors import OutputError
+
+    runs, labels = [], []
+    for path in files:
+        try:
+            runs.append(read_result(path))
+        except (OSError, KeyError) as exc:
+            _fail(f"{path}: not a readable fsmrac run file ({exc}). Fix: pass .h5 files written by 'fsmrac run'.")
+        labels.append(f"{runs[-1]['attrs'].get('name')} ({runs[-1]['attrs'].get('controller')})")
+    try:
+        check_writable(out.parent)
+    except OutputError as exc:
+        _fail(str(exc))
+    compare_runs(runs, labels, out, title)
+    for label, run_ in zip(labels, runs):
+        m = run_["metrics"]
+        typer.echo(f"{label}: status {run_['attrs'].get('status')}, rms_error_deg {_number(m.get('rms_error_deg'))}")
+    typer.echo(f"wrote {out}")
+
+
+def main() -> None:  # pragma: no cover - entry point
+    app()

@@ -1,0 +1,53 @@
+"""LQR model-following controller (chapter 2): ``uc = -K xs`` (2.28)."""
+
+from __future__ import annotations
+
+from typing import Literal
+
+import numpy as np
+from pydantic import field_validator
+
+from ..design.mfc import design_mfc
+from ..design.models import with_angle_integral, zoh_discretise
+from ..schema import ComponentConfig
+from .base import CONTROLLERS, ControllerLaw, DesignContext, matrix_report
+
+
+class MfcConfig(ComponentConfig):
+    """``controller: {kind: mfc, Qz: [0.1, 100, 1, 1, 1000, 1]}``, weights of z (2.20)."""
+
+    kind: Literal["mfc"] = "mfc"
+    Qz: tuple[float, float, float, float, float, float] = (0.1, 100.0, 1.0, 1.0, 1000.0, 1.0)
+
+    @field_validator("Qz")
+    @classmethod
+    def _weights(cls, value):
+        if min(value) < 0 or value[5] <= 0:
+            raise ValueError("weights must be >= 0 and the last (on uc) > 0")
+        return value
+
+
+def build_mfc(config: MfcConfig, context: DesignContext) -> ControllerLaw:
+    actuator = context.actuator
+    design = design_mfc(actuator.omega, actuator.zeta, context.reference_omega, context.reference_zeta, config.Qz)
+    k = design.K[0]
+    a_aug, b_aug = with_angle_integral(design.reference.Ar, design.reference.Br)
+    ref_a, ref_b = zoh_discretise(a_aug, b_aug, context.plant_step)
+    # xi = ∫(phi_r - phi_m) = z[4] - S: gains on z are K[4:8] and K[8]; S enters with +K[8].
+    report = matrix_report(
+        Kr=design.reference.Kr, Ar=design.reference.Ar, Br=design.reference.Br, K=design.K,
+        closed_loop_poles_real=np.real(design.closed_loop_poles), closed_loop_poles_imag=np.imag(design.closed_loop_poles),
+    )
+    return ControllerLaw(
+        kind="mfc",
+        ref_A=ref_a,
+        ref_B=ref_b[:, 0],
+        k_plant=k[:4].copy(),
+        k_ref=np.concatenate([k[4:8], [k[8]]]),
+        k_int=float(k[8]),
+        k_cmd=0.0,
+        report=report,
+    )
+
+
+CONTROLLERS.register("mfc", MfcConfig, build_mfc, "LQR model-following control (chapter 2)")

@@ -1,0 +1,44 @@
+"""Control actuator system (CAS), second order, (2.6) and (4.45).
+
+``u'' = -wc^2 u - 2 zc wc u' + wc^2 uc``: states ``[u, u']`` (rad, rad/s).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Literal
+
+import numpy as np
+from pydantic import Field
+
+from ..registry import Registry
+from ..schema import ComponentConfig
+
+
+@dataclass(frozen=True)
+class ActuatorModel:
+    """Natural frequency ``omega`` (rad/s) and damping ratio ``zeta``."""
+
+    omega: float
+    zeta: float
+
+    def matrices(self) -> tuple[np.ndarray, np.ndarray]:
+        """``(Ac, Bc)`` of (2.6)."""
+        w, z = self.omega, self.zeta
+        return np.array([[0.0, 1.0], [-w * w, -2.0 * z * w]]), np.array([[0.0], [w * w]])
+
+
+class SecondOrderActuatorConfig(ComponentConfig):
+    """``actuator: {kind: second_order, omega: 50.0, zeta: 0.7}`` (rad/s, -)."""
+
+    kind: Literal["second_order"] = "second_order"
+    omega: float = Field(50.0, gt=0)
+    zeta: float = Field(0.7, gt=0)
+
+
+def build_second_order(config: SecondOrderActuatorConfig) -> ActuatorModel:
+    return ActuatorModel(config.omega, config.zeta)
+
+
+ACTUATORS: Registry[ActuatorModel] = Registry("actuator")
+ACTUATORS.register("second_order", SecondOrderActuatorConfig, build_second_order, "second-order aileron actuator (2.6)")

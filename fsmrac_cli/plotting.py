@@ -1,0 +1,109 @@
+"""PNG plots of runs (Agg backend). Degrees at this edge only."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Sequence
+
+import numpy as np
+
+from .storage import atomic_path
+
+DEG = 180.0 / np.pi
+COLORS = {"command": "black", "reference": "tab:blue", "runs": ["tab:green", "tab:red", "tab:brown", "tab:purple",
+                                                               "tab:orange", "tab:cyan", "tab:pink", "tab:olive"]}
+
+
+def _pyplot():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def _save(fig, path: Path) -> Path:
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, format="png", dpi=110)
+    return path
+
+
+def plot_result(result, directory: Path, stem: str) -> list[Path]:
+    """The five figures of one run; returns the files written."""
+    plt = _pyplot()
+    s = result.signals
+    t = s["time"]
+    title = f"{result.scenario.name} ({result.scenario.controller.kind})"
+    if not result.ok:
+        title += f" — DIVERGED at {result.diverged_at:.3f} s"
+    paths: list[Path] = []
+
+    def figure(name: str, ylabel: str):
+        fig, ax = plt.subplots(figsize=(8, 3.6), layout="constrained")
+        ax.set_title(title, fontsize=10)
+        ax.set_xlabel("time (s)")
+        ax.set_ylabel(ylabel)
+        ax.grid(alpha=0.3)
+        return fig, ax
+
+    fig, ax = figure("roll_angle", "roll angle (deg)")
+    ax.plot(t, s["command"] * DEG, color=COLORS["command"], lw=1, label="command")
+    ax.plot(t, s["reference_roll_angle"] * DEG, color=COLORS["reference"], lw=1.5, label="reference model")
+    ax.plot(t, s["roll_angle"] * DEG, color=COLORS["runs"][0], lw=1, label="plant")
+    ax.legend(loc="best", fontsize=8)
+    paths.append(_save(fig, directory / f"{stem}_roll_angle.png"))
+    plt.close(fig)
+
+    fig, ax = figure("tracking_error", "roll angle - reference (deg)")
+    ax.plot(t, (s["roll_angle"] - s["reference_roll_angle"]) * DEG, color="tab:red", lw=1)
+    paths.append(_save(fig, directory / f"{stem}_tracking_error.png"))
+    plt.close(fig)
+
+    fig, ax = figure("aileron", "aileron (deg)")
+    ax.plot(t, s["aileron_command"] * DEG, color="tab:gray", lw=0.8, label="commanded uc")
+    ax.plot(t, s["aileron"] * DEG, color="tab:green", lw=1, label="actuated u")
+    ax.legend(loc="best", fontsize=8)
+    paths.append(_save(fig, directory / f"{stem}_aileron.png"))
+    plt.close(fig)
+
+    fig, ax = figure("disturbance", "equivalent aileron (deg)")
+    ax.plot(t, (s["wing_rock"] + s["gust"]) * DEG, color="black", lw=1, label="true matched disturbance")
+    if result.weights is not None:
+        ax.plot(t, s["adaptive_input"] * DEG, color="tab:orange", lw=1, label="adaptive estimate uad")
+    ax.legend(loc="best", fontsize=8)
+    paths.append(_save(fig, directory / f"{stem}_disturbance.png"))
+    plt.close(fig)
+
+    if result.weights is not None:
+        fig, ax = figure("weights", "adaptive weight")
+        ax.plot(t, result.weights, lw=0.8)
+        if len(result.basis_labels) <= 8:
+            ax.legend(result.basis_labels, fontsize=7, ncol=4)
+        paths.append(_save(fig, directory / f"{stem}_weights.png"))
+        plt.close(fig)
+    return paths
+
+
+def compare_runs(runs: Sequence[dict], labels: Sequence[str], out: Path, title: str = "") -> Path:
+    """Overlay roll angles of several runs (thesis Figures 4.6, 4.8): command,
+    reference of the first run, one labelled line per run."""
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(9, 4.2), layout="constrained")
+    first = runs[0]["signals"]
+    ax.plot(first["time"], first["command"] * DEG, color=COLORS["command"], lw=1, label="command")
+    ax.plot(first["time"], first["reference_roll_angle"] * DEG, color=COLORS["reference"], lw=1.8, label="reference model")
+    for i, (run, label) in enumerate(zip(runs, labels)):
+        sig = run["signals"]
+        status = run["attrs"].get("status", "ok")
+        suffix = "" if status == "ok" else f" (diverged at {run['attrs'].get('diverged_at'):.2f} s)"
+        ax.plot(sig["time"], sig["roll_angle"] * DEG, color=COLORS["runs"][i % len(COLORS["runs"])], lw=1,
+                label=label + suffix)
+    ax.set_xlabel("time (s)")
+    ax.set_ylabel("roll angle (deg)")
+    ax.set_title(title or "comparison", fontsize=10)
+    ax.grid(alpha=0.3)
+    ax.legend(loc="best", fontsize=8)
+    _save(fig, out)
+    plt.close(fig)
+    return out

@@ -1,0 +1,7 @@
+"""Signal family: commands r(t), external disturbances delta_ex(t), sensor noise."""
+
+from .commands import COMMANDS, Command
+from .disturbances import DISTURBANCES, ExternalDisturbance
+from .noise import NOISES, NoiseModel
+
+__all__ = ["COMMANDS", "Command", "DISTURBANCES", "ExternalDisturbance", "NOISES", "NoiseModel"]

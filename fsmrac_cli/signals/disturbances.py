@@ -1,0 +1,139 @@
+"""External matched disturbance delta_ex(t) (rad/s^2, "equivalent aileron").
+
+Every disturbance is realised before the run as an :class:`ExternalDisturbance`:
+a table on its own fixed time grid (linearly interpolated by the kernel at every
+RK4 stage) plus an optional exact sinusoid. The table grid never depends on the
+controller sample time, so a sample-time sweep sees the same gust.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Literal
+
+import numpy as np
+from pydantic import Field
+
+from ..registry import Registry
+from ..schema import ComponentConfig, deg
+from ..seeding import generator
+
+
+@dataclass(frozen=True)
+class ExternalDisturbance:
+    """Realised delta_ex(t) = interp(table, t) + A sin(w t + phase).
+
+    Attributes
+    ----------
+    table_step
+        Grid step of ``table`` (s); ``table[i]`` is the value at ``i * table_step``.
+    table
+        Tabulated part (rad/s^2); empty when there is none.
+    sine_amplitude, sine_omega, sine_phase
+        Exact sinusoidal part (rad/s^2, rad/s, rad).
+    """
+
+    table_step: float
+    table: np.ndarray
+    sine_amplitude: float = 0.0
+    sine_omega: float = 0.0
+    sine_phase: float = 0.0
+
+    def evaluate(self, t: np.ndarray) -> np.ndarray:
+        """The same interpolation the kernel does, for arrays of times (s)."""
+        t = np.asarray(t, dtype=float)
+        value = np.zeros_like(t)
+        if self.table.size:
+            x = t / self.table_step
+            i = np.minimum(x.astype(np.int64), self.table.size - 1)
+            upper = np.minimum(i + 1, self.table.size - 1)
+            value = self.table[i] + (x - i) * (self.table[upper] - self.table[i])
+            value = np.where(i >= self.table.size - 1, self.table[-1], value)
+        if self.sine_amplitude != 0.0:
+            value = value + self.sine_amplitude * np.sin(self.sine_omega * t + self.sine_phase)
+        return value
+
+
+class FilteredGustConfig(ComponentConfig):
+    """Band-limited random gust (Figure 2.18): seeded white noise on a fixed grid,
+    Butterworth-filtered, scaled so that its largest |value| over the first
+    ``peak_window`` seconds equals ``peak_deg``."""
+
+    kind: Literal["filtered_gust"] = "filtered_gust"
+    seed: int = Field(1, ge=0)
+    corner: float = Field(1.0, gt=0, description="rad/s")
+    peak_deg: float = Field(15.0, ge=0)
+    order: int = Field(2, ge=1, le=8)
+    shape: Literal["lowpass", "bandpass"] = "lowpass"
+    grid: float = Field(0.01, gt=0, description="s, gust table step")
+    peak_window: float = Field(50.0, gt=0, description="s, window the peak is scaled over")
+
+
+class SineDisturbanceConfig(ComponentConfig):
+    """``A sin(w t + phase)`` in rad/s^2 (section 4.5)."""
+
+    kind: Literal["sine"] = "sine"
+    amplitude: float = 0.2
+    omega: float = Field(1.0, gt=0, description="rad/s")
+    phase_deg: float = 0.0
+
+
+class NoDisturbanceConfig(ComponentConfig):
+    kind: Literal["none"] = "none"
+
+
+class Realiser:
+    """Builder result: ``realise(duration)`` draws the disturbance for a run."""
+
+    def __init__(self, realise, label: str) -> None:
+        self.realise = realise
+        self.label = label
+
+
+def gust_table(config: FilteredGustConfig, duration: float) -> np.ndarray:
+    """Gust samples (rad/s^2) on ``config.grid`` covering ``[0, max(duration, window)]``.
+
+    The draw is sequential and the filter causal, so the first samples do not
+    depend on ``duration``; the scaling uses the fixed window only.
+    """
+    from scipy import signal  # heavy import, only when a gust is drawn
+
+    length = int(math.ceil(max(duration, config.peak_window) / config.grid)) + 2
+    white = generator(config.seed, "gust").standard_normal(length)
+    sample_rate_hz = 1.0 / config.grid
+    corner_hz = config.corner / (2.0 * math.pi)
+    if corner_hz >= 0.5 * sample_rate_hz:
+        raise ValueError("corner above the gust grid's Nyquist frequency")
+    if config.shape == "lowpass":
+        sos = signal.butter(config.order, corner_hz, btype="lowpass", fs=sample_rate_hz, output="sos")
+    else:
+        band = [corner_hz / 2.0, min(corner_hz * 2.0, 0.45 * sample_rate_hz)]
+        sos = signal.butter(config.order, band, btype="bandpass", fs=sample_rate_hz, output="sos")
+    filtered = signal.sosfilt(sos, white)
+    window = filtered[: int(round(config.peak_window / config.grid)) + 1]
+    scale = deg(config.peak_deg) / np.max(np.abs(window))
+    return filtered * scale
+
+
+def build_filtered_gust(config: FilteredGustConfig) -> Realiser:
+    return Realiser(
+        lambda duration: ExternalDisturbance(config.grid, gust_table(config, duration)),
+        f"gust (corner {config.corner:g} rad/s, peak {config.peak_deg:g} deg, seed {config.seed})",
+    )
+
+
+def build_sine_disturbance(config: SineDisturbanceConfig) -> Realiser:
+    realised = ExternalDisturbance(1.0, np.zeros(0), config.amplitude, config.omega, deg(config.phase_deg))
+    return Realiser(lambda duration: realised, f"sine {config.amplitude:g} rad/s^2 at {config.omega:g} rad/s")
+
+
+def build_no_disturbance(config: NoDisturbanceConfig) -> Realiser:
+    realised = ExternalDisturbance(1.0, np.zeros(0))
+    return Realiser(lambda duration: realised, "none")
+
+
+DISTURBANCES: Registry[Realiser] = Registry("disturbance")
+DISTURBANCES.register("filtered_gust", FilteredGustConfig, build_filtered_gust, "filtered random gust")
+DISTURBANCES.register("sine", SineDisturbanceConfig, build_sine_disturbance, "sinusoidal disturbance")
+DISTURBANCES.register("none", NoDisturbanceConfig, build_no_disturbance, "no external disturbance")

@@ -1,0 +1,77 @@
+"""The result of one run: labelled signals with units, metrics, status.
+
+Plotting and storage are separate modules; :meth:`SimulationResult.save` and
+:meth:`SimulationResult.plot` hand off to them.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Optional
+
+import numpy as np
+
+#: name -> (units, long_name). Order is the kernel's record order.
+SIGNALS: dict[str, tuple[str, str]] = {
+    "time": ("s", "time"),
+    "command": ("rad", "roll-angle command r, as sampled by the controller"),
+    "roll_rate": ("rad/s", "roll rate p"),
+    "roll_angle": ("rad", "roll angle phi"),
+    "measured_roll_rate": ("rad/s", "measured roll rate p + n, held between samples"),
+    "measured_roll_angle": ("rad", "fed-back roll angle (integral of measured roll rate), held"),
+    "reference_roll_rate": ("rad/s", "reference-model roll rate"),
+    "reference_roll_angle": ("rad", "reference-model roll angle"),
+    "aileron_command": ("rad", "commanded aileron uc, held between samples"),
+    "aileron": ("rad", "actuated aileron u"),
+    "wing_rock": ("rad/s^2", "wing-rock moment delta_wr (2.4)"),
+    "gust": ("rad/s^2", "external disturbance delta_ex"),
+    "adaptive_input": ("rad", "adaptive input uad = W' beta (0 for MFC)"),
+}
+
+
+@dataclass
+class SimulationResult:
+    """One run.
+
+    Attributes
+    ----------
+    scenario
+        The resolved :class:`~fsmrac_cli.config.Scenario`.
+    signals
+        Decimated traces by name (see :data:`SIGNALS`), SI units.
+    weights
+        ``(time, basis)`` adaptive weights, or ``None`` for MFC.
+    basis_labels
+        Names of the basis functions.
+    status
+        ``"ok"`` or ``"diverged"``.
+    diverged_at
+        Time (s) divergence was detected, else ``None``.
+    metrics
+        Computed on every plant step up to the end (or divergence).
+    """
+
+    scenario: object
+    signals: dict[str, np.ndarray]
+    weights: Optional[np.ndarray]
+    basis_labels: tuple[str, ...]
+    status: str
+    diverged_at: Optional[float]
+    metrics: dict[str, float]
+    design: dict = field(default_factory=dict)
+    kernel_seconds: float = 0.0
+
+    @property
+    def ok(self) -> bool:
+        return self.status == "ok"
+
+    def save(self, path: Path) -> Path:
+        from ..storage import write_result
+
+        return write_result(self, path)
+
+    def plot(self, directory: Path, stem: str) -> list[Path]:
+        from ..plotting import plot_result
+
+        return plot_result(self, directory, stem)

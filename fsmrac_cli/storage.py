@@ -1,0 +1,142 @@
+"""HDF5 output, one file per run, written atomically (temporary file + rename).
+
+Layout::
+
+    /                 attrs: fsmrac_version, status, diverged_at (s, NaN if none),
+                             name, controller, seeds, python/numpy/numba/h5py versions
+    /config           scalar string: the resolved scenario as YAML
+    /signals/time     dimension scale (s)
+    /signals/<name>   1-D float64, attrs units, long_name, dimension 'time'
+    /signals/weights  (time, basis) where the controller adapts; /signals/basis labels it
+    /metrics          attrs: rms_error_deg, max_error_deg, rms_aileron_deg,
+                             rms_estimation_error, final_weight_norm, steps
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import platform
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+from . import __version__
+from .errors import OutputError
+
+
+def atomic_path(path: Path):
+    """Context manager yielding a temporary sibling of ``path``; renamed onto it on success."""
+    import contextlib
+
+    @contextlib.contextmanager
+    def manager():
+        path.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+        os.close(fd)
+        try:
+            yield Path(tmp)
+            os.replace(tmp, path)
+        except BaseException:
+            with contextlib.suppress(FileNotFoundError):
+                os.unlink(tmp)
+            raise
+
+    return manager()
+
+
+def check_writable(directory: Path) -> None:
+    """Raise :class:`OutputError` unless files can be created in ``directory``."""
+    try:
+        directory.mkdir(parents=True, exist_ok=True)
+        fd, probe = tempfile.mkstemp(prefix=".fsmrac-probe-", dir=directory)
+        os.close(fd)
+        os.unlink(probe)
+    except OSError as exc:
+        raise OutputError(
+            f"{directory}: output directory is not writable ({exc.strerror or exc}). "
+            "Fix: choose another directory with --out DIR or output.dir, or fix its permissions."
+        ) from None
+
+
+def versions() -> dict[str, str]:
+    import h5py
+    import numba
+
+    return {
+        "python_version": platform.python_version(),
+        "numpy_version": np.__version__,
+        "numba_version": numba.__version__,
+        "h5py_version": h5py.__version__,
+    }
+
+
+def write_result(result, path: Path) -> Path:
+    """Write one run to ``path`` atomically."""
+    import h5py
+
+    path = Path(path)
+    scenario = result.scenario
+    with atomic_path(path) as tmp:
+        with h5py.File(tmp, "w") as f:
+            f.attrs["fsmrac_version"] = __version__
+            f.attrs["status"] = result.status
+            f.attrs["diverged_at"] = float("nan") if result.diverged_at is None else float(result.diverged_at)
+            f.attrs["name"] = scenario.name
+            f.attrs["controller"] = scenario.controller.kind
+            for key, value in scenario.seeds().items():
+                f.attrs[key] = value
+            for key, value in versions().items():
+                f.attrs[key] = value
+            f.attrs["design"] = json.dumps(result.design)
+            f.create_dataset("config", data=scenario.to_yaml(), dtype=h5py.string_dtype())
+
+            group = f.create_group("signals")
+            from .simulation.result import SIGNALS
+
+            time = group.create_dataset("time", data=result.signals["time"])
+            time.attrs["units"], time.attrs["long_name"] = SIGNALS["time"]
+            time.make_scale("time")
+            for name, (units, long_name) in SIGNALS.items():
+                if name == "time":
+                    continue
+                ds = group.create_dataset(name, data=result.signals[name])
+                ds.attrs["units"], ds.attrs["long_name"] = units, long_name
+                ds.dims[0].attach_scale(time)
+            if result.weights is not None:
+                basis = group.create_dataset("basis", data=np.arange(len(result.basis_labels)))
+                basis.attrs["long_name"] = "basis function index"
+                basis.attrs["labels"] = ",".join(result.basis_labels)
+                basis.make_scale("basis")
+                ds = group.create_dataset("weights", data=result.weights)
+                ds.attrs["units"] = "rad"
+                ds.attrs["long_name"] = "adaptive weights W (" + ", ".join(result.basis_labels) + ")"
+                ds.dims[0].attach_scale(time)
+                ds.dims[1].attach_scale(basis)
+
+            metrics = f.create_group("metrics")
+            for key, value in result.metrics.items():
+                metrics.attrs[key] = float(value)
+    return path
+
+
+def read_result(path: Path) -> dict:
+    """Read a run file back: ``{"attrs", "config", "signals", "weights", "metrics"}``."""
+    import h5py
+
+    with h5py.File(path, "r") as f:
+        group = f["signals"]
+        signals = {name: group[name][()] for name in group if name not in ("weights", "basis")}
+        return {
+            "attrs": {k: (v.decode() if isinstance(v, bytes) else v) for k, v in f.attrs.items()},
+            "config": f["config"][()].decode() if isinstance(f["config"][()], bytes) else f["config"][()],
+            "signals": signals,
+            "weights": group["weights"][()] if "weights" in group else None,
+            "metrics": {k: float(v) for k, v in f["metrics"].attrs.items()},
+        }
+
+
+def finite_or_none(value: float):
+    return None if value is None or (isinstance(value, float) and math.isnan(value)) else value
