@@ -234,7 +234,7 @@ def _fix(error: dict, model: Optional[type], field: str) -> str:
     bounds = {"greater_than": ">", "greater_than_equal": ">=", "less_than": "<", "less_than_equal": "<="}
     if kind in bounds:
         limit = next(iter(ctx.values()))
-        return f"use a value {bounds[kind]} {limit}"
+        return f"use a value {bounds[kind]} {limit:g}" if isinstance(limit, (int, float)) else f"use a value {bounds[kind]} {limit}"
     if kind.startswith("float") or kind.startswith("int"):
         return "use a number" if kind.startswith("float") else "use a whole number"
     if kind in ("too_short", "too_long", "tuple_type", "list_type"):

@@ -1,0 +1,48 @@
+"""Shared helpers: short scenarios built in memory, figure hygiene."""
+
+from __future__ import annotations
+
+import copy
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import pytest  # noqa: E402
+
+from fsmrac_cli.config import merge, scenario_from_dict  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[1]
+CONFIGS = ROOT / "configs"
+
+CHALLENGE = {
+    "name": "test",
+    "duration": 5.0,
+    "plant": {"kind": "delta_wing_roll"},
+    "command": {"kind": "step_sequence", "amplitude_deg": 5.0, "period": 50.0},
+    "disturbance": {"kind": "filtered_gust", "seed": 1},
+    "noise": {"kind": "gaussian", "variance": 1.0e-4, "seed": 2},
+    "controller": {"kind": "fsmrac", "leakage": "sigma"},
+    "output": {"plots": False},
+}
+
+CONTROLLERS = {
+    "mfc": {"kind": "mfc"},
+    "mrac": {"kind": "mrac"},
+    "fsmrac": {"kind": "fsmrac", "leakage": "sigma"},
+}
+
+QUIET = {"plant": {"wing_rock": "none"}, "disturbance": {"kind": "none"}, "noise": {"kind": "none"}}
+
+
+def make(**changes):
+    """A validated scenario: CHALLENGE with ``changes`` merged in (dotted keys not needed)."""
+    return scenario_from_dict(merge(copy.deepcopy(CHALLENGE), changes))
+
+
+@pytest.fixture(autouse=True)
+def _close_figures():
+    yield
+    import matplotlib.pyplot as plt
+
+    plt.close("all")
