@@ -42,7 +42,7 @@ def design_summary(scenario: Scenario) -> dict:
         summary.update(
             basis=list(law.basis_labels),
             sample_time=scenario.sample_time,
-            discrete_leak_factor=float(law.leak_a[0]),
-            discrete_gain=float(law.leak_c[0]),
+            discrete_leak_factor=law.leak_a,
+            discrete_gain=law.leak_c,
         )
     return summary

@@ -86,11 +86,11 @@ def test_controller_laws_from_registry():
     law = fs.build(fs.config_model(leakage="gamma_sigma"), context)
     assert law.n_basis == 21
     assert law.report["leakage_rate"] == pytest.approx(20.0)
-    assert_allclose(law.leak_a, np.exp(-20.0 * 1e-3))
-    assert_allclose(law.leak_c, 0.2 * (1 - np.exp(-0.02)) / 20.0)
+    assert law.leak_a == pytest.approx(np.exp(-20.0 * 1e-3), rel=1e-15)
+    assert law.leak_c == pytest.approx(0.2 * (1 - np.exp(-0.02)) / 20.0, rel=1e-15)
     law = fs.build(fs.config_model(leakage="sigma"), context)
     assert law.report["leakage_rate"] == pytest.approx(100.0)
     mrac = CONTROLLERS.get("mrac")
     law = mrac.build(mrac.config_model(), context)
     assert law.n_basis == 5 and law.k_cmd == pytest.approx(0.16)
-    assert_allclose(law.leak_c, 10.0 * 1e-3)  # no leakage: plain forward Euler
+    assert (law.leak_a, law.leak_c) == (1.0, pytest.approx(10.0 * 1e-3))  # no leakage: forward Euler

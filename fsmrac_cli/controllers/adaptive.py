@@ -31,7 +31,7 @@ def adaptive_law(config: AdaptiveConfig, context: DesignContext, basis: int, lab
     pb = (p @ B_RIGID)[:, 0]
     a_aug, b_aug = with_angle_integral(reference.Ar, reference.Br)
     ref_a, ref_b = zoh_discretise(a_aug, b_aug, context.plant_step)
-    gamma, leak_a, leak_c = leakage_coefficients(config.gamma, config.sigma, config.leakage, len(labels), context.sample_time)
+    leak_a, leak_c = leakage_coefficients(config.gamma, config.sigma, config.leakage, context.sample_time)
     kr = reference.Kr[0]
     report = matrix_report(
         Kr=reference.Kr, Ar=reference.Ar, Br=reference.Br, P=p, PB=pb,
@@ -48,7 +48,7 @@ def adaptive_law(config: AdaptiveConfig, context: DesignContext, basis: int, lab
         k_cmd=float(kr[1]),  # Kr H: the thesis's "0.26 r" in (3.21) is a typo for 0.16
         basis=basis,
         basis_labels=tuple(labels),
-        gamma=gamma,
+        gamma=config.gamma,
         leak_a=leak_a,
         leak_c=leak_c,
         pb=pb,

@@ -23,6 +23,7 @@ leakage with ``beta s`` held over the sample::
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -58,9 +59,9 @@ class ControllerLaw:
     k_cmd: float
     basis: int = BASIS_NONE
     basis_labels: tuple[str, ...] = ()
-    gamma: np.ndarray = field(default_factory=lambda: np.zeros(0))
-    leak_a: np.ndarray = field(default_factory=lambda: np.zeros(0))
-    leak_c: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    gamma: float = 0.0
+    leak_a: float = 1.0
+    leak_c: float = 0.0
     pb: np.ndarray = field(default_factory=lambda: np.zeros(2))
     omega0: float = 0.0
     n_harmonics: int = 0
@@ -75,12 +76,12 @@ class ControllerLaw:
         return self.basis != BASIS_NONE
 
 
-def leakage_coefficients(gamma: float, sigma: float, leakage: str, n_basis: int, sample_time: float):
-    """``(gamma, a, c)`` arrays of the exact update above, one entry per basis function."""
+def leakage_coefficients(gamma: float, sigma: float, leakage: str, sample_time: float) -> tuple[float, float]:
+    """``(a, c)`` of the exact update above for ``Gamma = gamma I``."""
     rate = gamma * sigma if leakage == "gamma_sigma" else sigma
-    a = np.exp(-rate * sample_time)
+    a = math.exp(-rate * sample_time)
     c = gamma * (1.0 - a) / rate if rate > 0.0 else gamma * sample_time
-    return np.full(n_basis, gamma), np.full(n_basis, a), np.full(n_basis, c)
+    return a, c
 
 
 def matrix_report(**arrays) -> dict[str, Any]:

@@ -21,6 +21,8 @@ from .result import SIGNALS, SimulationResult
 
 #: Controller samples per kernel call. Fixed: part of what makes traces reproducible.
 CHUNK_SAMPLES = 1 << 16
+#: Reference-model state size the kernel holds in registers (MFC: 4 + integral).
+REFERENCE_SIZE = 5
 
 
 @dataclass(frozen=True)
@@ -84,14 +86,13 @@ def simulate(scenario, progress: Optional[Callable[[float], None]] = None,
     weights = np.zeros((rows, nb))
     x = np.zeros(4)
     x[:2] = prep.plant.initial_state
-    nz = law.ref_A.shape[0]
-    z, z_next = np.zeros(nz), np.zeros(nz)
-    held = np.zeros(9)
-    held[7] = 1.0
+    ref_a, ref_b, k_ref = padded_reference(law)
+    z = np.zeros(REFERENCE_SIZE)
+    held = np.zeros(7)
     W, beta = np.zeros(nb), np.zeros(nb)
+    harmonic_cos, harmonic_sin = np.ones(max(law.n_harmonics, 1)), np.zeros(max(law.n_harmonics, 1))
     acc = np.zeros(5)
-    leak_a = law.leak_a if law.adaptive else np.ones(1)
-    leak_c = law.leak_c if law.adaptive else np.zeros(1)
+    leak_a, leak_c = (law.leak_a, law.leak_c) if law.adaptive else (1.0, 0.0)
     table = np.ascontiguousarray(dist.table, dtype=float)
     draw_noise = prep.noise.stream()
     max_angle = math.radians(scenario.simulation.max_roll_angle_deg)
@@ -107,11 +108,11 @@ def simulate(scenario, progress: Optional[Callable[[float], None]] = None,
         noise = draw_noise(last - first + 1)
         diverged, row = run_chunk(
             n_begin, n_end, n_final, h, m, decimate,
-            x, z, z_next, held, W, beta,
+            x, z, held, W, beta, harmonic_cos, harmonic_sin,
             command, noise, first,
             prep.plant.wing_rock, prep.actuator.omega, prep.actuator.zeta,
             table, dist.table_step, dist.sine_amplitude, dist.sine_omega, dist.sine_phase,
-            law.ref_A, law.ref_B, law.k_plant, law.k_ref, law.k_int, law.k_cmd,
+            ref_a, ref_b, law.k_plant, k_ref, law.k_int, law.k_cmd,
             law.basis, leak_a, leak_c, law.pb[0], law.pb[1], law.n_harmonics, law.omega0,
             prep.noise.integrate_angle, max_angle,
             record, weights, row, acc,
@@ -137,6 +138,16 @@ def simulate(scenario, progress: Optional[Callable[[float], None]] = None,
         design=law.report,
         kernel_seconds=kernel_seconds,
     )
+
+
+def padded_reference(law: ControllerLaw):
+    """Reference matrices and gains zero-padded to :data:`REFERENCE_SIZE` states."""
+    n = law.ref_A.shape[0]
+    a = np.zeros((REFERENCE_SIZE, REFERENCE_SIZE))
+    a[:n, :n] = law.ref_A
+    b, k = np.zeros(REFERENCE_SIZE), np.zeros(REFERENCE_SIZE)
+    b[:n], k[:n] = law.ref_B, law.k_ref
+    return a, b, k
 
 
 def _metrics(acc: np.ndarray, weights: np.ndarray, law: ControllerLaw) -> dict[str, float]:
