@@ -7,7 +7,7 @@ import numpy as np
 
 def lyapunov_p(ar: np.ndarray, r: np.ndarray) -> np.ndarray:
     """Symmetric positive-definite ``P`` solving (3.9) for Hurwitz ``Ar``."""
-    from scipy.linalg import solve_continuous_lyapunov
+    from .linalg import solve_lyapunov
 
-    p = solve_continuous_lyapunov(ar.T, -np.asarray(r, dtype=float))
+    p = solve_lyapunov(ar.T, -np.asarray(r, dtype=float))
     return 0.5 * (p + p.T)

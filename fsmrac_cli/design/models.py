@@ -44,10 +44,23 @@ def controllability_rank(a: np.ndarray, b: np.ndarray) -> int:
 
 
 def ackermann(a: np.ndarray, b: np.ndarray, poles: np.ndarray) -> np.ndarray:
-    """State-feedback gain row placing ``eig(A - B K)`` at ``poles`` (2.12), via python-control."""
-    import control
+    """State-feedback gain row placing ``eig(A - B K)`` at ``poles``, Ackermann's formula (2.12):
 
-    return np.real(np.atleast_2d(control.acker(a, b, poles)))
+    ``K = [0 ... 0 1] C^-1 phi(A)``, ``phi(s) = prod (s - lambda_i)``, ``C`` of (2.9).
+    (The thesis prints ``C`` for ``C^-1``.) Tests check it against ``control.acker``.
+    """
+    n = a.shape[0]
+    blocks = [b]
+    for _ in range(n - 1):
+        blocks.append(a @ blocks[-1])
+    controllability = np.hstack(blocks)
+    coefficients = np.real(np.poly(poles))
+    phi = np.zeros_like(a)
+    for c in coefficients:
+        phi = phi @ a + c * np.eye(n)
+    last = np.zeros((1, n))
+    last[0, -1] = 1.0
+    return last @ np.linalg.solve(controllability.T, np.eye(n)).T @ phi
 
 
 @dataclass(frozen=True)
@@ -76,7 +89,7 @@ def adaptive_reference_model(omega, zeta) -> ReferenceModel:
 
 def zoh_discretise(a: np.ndarray, b: np.ndarray, step: float) -> tuple[np.ndarray, np.ndarray]:
     """Exact zero-order-hold discretisation ``x+ = Ad x + Bd u`` over ``step``."""
-    from scipy.linalg import expm
+    from .linalg import expm
 
     n, m = a.shape[0], b.shape[1]
     block = np.zeros((n + m, n + m))

@@ -97,7 +97,7 @@ def gust_table(config: FilteredGustConfig, duration: float) -> np.ndarray:
     The draw is sequential and the filter causal, so the first samples do not
     depend on ``duration``; the scaling uses the fixed window only.
     """
-    from scipy import signal  # heavy import, only when a gust is drawn
+    from .filters import butterworth_sos, sosfilt
 
     length = int(math.ceil(max(duration, config.peak_window) / config.grid)) + 2
     white = generator(config.seed, "gust").standard_normal(length)
@@ -106,11 +106,11 @@ def gust_table(config: FilteredGustConfig, duration: float) -> np.ndarray:
     if corner_hz >= 0.5 * sample_rate_hz:
         raise ValueError("corner above the gust grid's Nyquist frequency")
     if config.shape == "lowpass":
-        sos = signal.butter(config.order, corner_hz, btype="lowpass", fs=sample_rate_hz, output="sos")
+        sos = butterworth_sos(config.order, corner_hz, sample_rate_hz, "lowpass")
     else:
-        band = [corner_hz / 2.0, min(corner_hz * 2.0, 0.45 * sample_rate_hz)]
-        sos = signal.butter(config.order, band, btype="bandpass", fs=sample_rate_hz, output="sos")
-    filtered = signal.sosfilt(sos, white)
+        band = (corner_hz / 2.0, min(corner_hz * 2.0, 0.45 * sample_rate_hz))
+        sos = butterworth_sos(config.order, band, sample_rate_hz, "bandpass")
+    filtered = sosfilt(sos, white)
     window = filtered[: int(round(config.peak_window / config.grid)) + 1]
     scale = deg(config.peak_deg) / np.max(np.abs(window))
     return filtered * scale
