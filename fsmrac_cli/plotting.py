@@ -29,10 +29,21 @@ def _save(fig, path: Path) -> Path:
     return path
 
 
+#: Points per line at most: a figure is ~900 px wide, more points only cost time.
+MAX_POINTS = 6000
+
+
+def _thin(signals: dict, weights=None):
+    """Every k-th sample so that a line has at most MAX_POINTS points."""
+    stride = max(1, len(signals["time"]) // MAX_POINTS)
+    thin = {k: v[::stride] for k, v in signals.items()}
+    return thin, (None if weights is None else weights[::stride])
+
+
 def plot_result(result, directory: Path, stem: str) -> list[Path]:
     """The five figures of one run; returns the files written."""
     plt = _pyplot()
-    s = result.signals
+    s, weights = _thin(result.signals, result.weights)
     t = s["time"]
     title = f"{result.scenario.name} ({result.scenario.controller.kind})"
     if not result.ok:
@@ -69,15 +80,15 @@ def plot_result(result, directory: Path, stem: str) -> list[Path]:
 
     fig, ax = figure("disturbance", "equivalent aileron (deg)")
     ax.plot(t, (s["wing_rock"] + s["gust"]) * DEG, color="black", lw=1, label="true matched disturbance")
-    if result.weights is not None:
+    if weights is not None:
         ax.plot(t, s["adaptive_input"] * DEG, color="tab:orange", lw=1, label="adaptive estimate uad")
     ax.legend(loc="best", fontsize=8)
     paths.append(_save(fig, directory / f"{stem}_disturbance.png"))
     plt.close(fig)
 
-    if result.weights is not None:
+    if weights is not None:
         fig, ax = figure("weights", "adaptive weight")
-        ax.plot(t, result.weights, lw=0.8)
+        ax.plot(t, weights, lw=0.8)
         if len(result.basis_labels) <= 8:
             ax.legend(result.basis_labels, fontsize=7, ncol=4)
         paths.append(_save(fig, directory / f"{stem}_weights.png"))
@@ -90,11 +101,11 @@ def compare_runs(runs: Sequence[dict], labels: Sequence[str], out: Path, title: 
     reference of the first run, one labelled line per run."""
     plt = _pyplot()
     fig, ax = plt.subplots(figsize=(9, 4.2), layout="constrained")
-    first = runs[0]["signals"]
+    first = _thin(runs[0]["signals"])[0]
     ax.plot(first["time"], first["command"] * DEG, color=COLORS["command"], lw=1, label="command")
     ax.plot(first["time"], first["reference_roll_angle"] * DEG, color=COLORS["reference"], lw=1.8, label="reference model")
     for i, (run, label) in enumerate(zip(runs, labels)):
-        sig = run["signals"]
+        sig = _thin(run["signals"])[0]
         status = run["attrs"].get("status", "ok")
         suffix = "" if status == "ok" else f" (diverged at {run['attrs'].get('diverged_at'):.2f} s)"
         ax.plot(sig["time"], sig["roll_angle"] * DEG, color=COLORS["runs"][i % len(COLORS["runs"])], lw=1,
