@@ -1,0 +1,35 @@
+"""The kernel agrees with two independent implementations of the same algorithm
+(benchmarks/peers.py: a plain NumPy loop with exact trigonometry, and a
+python-control nlsys closed loop), to rounding."""
+
+import sys
+
+import numpy as np
+import pytest
+
+from fsmrac_cli.simulation import prepare, simulate
+
+from conftest import CONTROLLERS, ROOT, make
+
+sys.path.insert(0, str(ROOT / "benchmarks"))
+import peers  # noqa: E402
+
+
+@pytest.mark.parametrize("controller, sample_time", [
+    ("mfc", 1e-4), ("mfc", 3e-4),  # the ZOH MFC diverges near 1e-3 s (pole at -2500 rad/s)
+    ("mrac", 1e-4), ("mrac", 1e-3), ("fsmrac", 1e-4), ("fsmrac", 1e-3),
+])
+def test_kernel_matches_numpy_loop(controller, sample_time):
+    scenario = make(duration=0.6, sample_time=sample_time, controller=CONTROLLERS[controller],
+                    output={"decimate": int(round(sample_time / 1e-4))})
+    result = simulate(scenario)
+    _, roll_angle = peers.numpy_loop(prepare(scenario))
+    assert roll_angle.shape == result.signals["roll_angle"].shape
+    np.testing.assert_allclose(result.signals["roll_angle"], roll_angle, rtol=0, atol=1e-12)
+
+
+def test_kernel_matches_python_control_closed_loop():
+    scenario = make(duration=0.3, sample_time=1e-3, output={"decimate": 10})
+    result = simulate(scenario)
+    _, roll_angle = peers.python_control_loop(prepare(scenario))
+    np.testing.assert_allclose(result.signals["roll_angle"], roll_angle, rtol=0, atol=1e-12)
