@@ -1,0 +1,204 @@
+"""fsmrac benchmark: one process, one run, one table (written to results/benchmarks.md).
+
+Measures the compiled kernel on the challenge scenarios, the two peers of
+benchmarks/peers.py (python-control nlsys closed loop, plain NumPy loop) per
+simulated plant step, their agreement with the kernel, the JIT compile and
+cache-load costs, end-to-end command times (cold and warm numba cache), and
+cost/memory against simulated time. Nothing here is asserted: it is measured.
+
+    make bench            # or: .venv/bin/python benchmarks/bench.py [--quick]
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import platform
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "benchmarks"))
+sys.path.insert(0, str(ROOT))
+
+import peers  # noqa: E402
+from fsmrac_cli.config import load_scenario  # noqa: E402
+from fsmrac_cli.simulation import prepare, simulate  # noqa: E402
+
+FSMRAC = ROOT / "configs" / "challenge.yaml"
+MRAC = ROOT / "configs" / "mrac_challenge_step.yaml"
+MFC = ROOT / "configs" / "mfc_challenge_step.yaml"
+BIN = Path(sys.executable).parent
+
+
+def median_time(fn, repeats: int) -> float:
+    fn()  # warm-up
+    times = []
+    for _ in range(repeats):
+        start = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - start)
+    return statistics.median(times)
+
+
+def machine() -> str:
+    cpu = "unknown CPU"
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                cpu = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    import numba
+
+    return (f"{cpu}, {os.cpu_count()} cores, Python {platform.python_version()}, "
+            f"NumPy {np.__version__}, numba {numba.__version__}, {platform.system()} {platform.machine()}")
+
+
+def kernel_rows(repeats: int):
+    rows = []
+    for label, path in (("FS-MRAC (N = 10)", FSMRAC), ("MRAC", MRAC), ("MFC", MFC)):
+        scenario = load_scenario(path, ["output.plots=false"])
+        prepared = prepare(scenario)
+        simulate(scenario, prepared=prepared)
+        kernel = []
+        for _ in range(repeats):
+            kernel.append(simulate(scenario, prepared=prepared).kernel_seconds)
+        seconds = statistics.median(kernel)
+        steps = scenario.n_steps
+        rows.append((label, steps, seconds, steps / seconds))
+    return rows
+
+
+def peer_rows(kernel_steps_per_second: float, quick: bool):
+    """Peers on a short window; compare per simulated plant step."""
+    out = []
+    window = {"numpy": 0.5 if quick else 2.0, "control": 0.2 if quick else 1.0}
+    for name, fn, key in (("plain NumPy loop", peers.numpy_loop, "numpy"),
+                          ("python-control nlsys + input_output_response", peers.python_control_loop, "control")):
+        scenario = load_scenario(FSMRAC, [f"duration={window[key]}", "output.plots=false", "output.decimate=1"])
+        prepared = prepare(scenario)
+        start = time.perf_counter()
+        _, roll = fn(prepared)
+        seconds = time.perf_counter() - start
+        result = simulate(scenario, prepared=prepared)
+        delta = float(np.max(np.abs(result.signals["roll_angle"] - roll)))
+        per_second = scenario.n_steps / seconds
+        out.append((name, scenario.n_steps, seconds, per_second, kernel_steps_per_second / per_second, delta))
+    return out
+
+
+def run(cmd, env=None) -> float:
+    start = time.perf_counter()
+    subprocess.run(cmd, check=False, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=env, cwd=ROOT)
+    return time.perf_counter() - start
+
+
+def jit_rows():
+    """Compile (empty cache) and load (warm cache) costs of the kernel, in fresh processes."""
+    code = ("import time; t0 = time.perf_counter();"
+            "from fsmrac_cli.config import load_scenario; from fsmrac_cli.simulation import simulate;"
+            f"s = load_scenario(r'{FSMRAC}', ['duration=0.01']); t1 = time.perf_counter(); simulate(s);"
+            "t2 = time.perf_counter(); simulate(s); t3 = time.perf_counter();"
+            "print((t2 - t1) - (t3 - t2))")
+    with tempfile.TemporaryDirectory() as cache:
+        env = {**os.environ, "NUMBA_CACHE_DIR": cache}
+        cold = float(subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, cwd=ROOT).stdout)
+        warm = float(subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, cwd=ROOT).stdout)
+    return cold, warm
+
+
+def end_to_end_rows(out_dir: Path):
+    fsmrac = str(BIN / "fsmrac")
+    commands = [
+        ("fsmrac --help", [fsmrac, "--help"]),
+        ("fsmrac run configs/challenge.yaml --no-plots", [fsmrac, "run", str(FSMRAC), "--no-plots", "--out", str(out_dir)]),
+        ("fsmrac run configs/challenge.yaml", [fsmrac, "run", str(FSMRAC), "--out", str(out_dir)]),
+    ]
+    rows = []
+    for label, cmd in commands:
+        with tempfile.TemporaryDirectory() as cache:
+            env = {**os.environ, "NUMBA_CACHE_DIR": cache}
+            cold = run(cmd, env)
+            warm = statistics.median(run(cmd, env) for _ in range(3))
+        rows.append((label, cold, warm))
+    return rows
+
+
+def scaling_rows(durations):
+    """Wall time and peak memory of one run per duration, each in a fresh process."""
+    code = ("import resource, sys, time; from fsmrac_cli.config import load_scenario;"
+            "from fsmrac_cli.simulation import simulate;"
+            f"s = load_scenario(r'{FSMRAC}', ['duration=' + sys.argv[1], 'output.decimate=1000']);"
+            "simulate(load_scenario(r'%s', ['duration=0.01']));"
+            "t = time.perf_counter(); r = simulate(s); t = time.perf_counter() - t;"
+            "print(t, r.kernel_seconds, resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024, r.status)" % FSMRAC)
+    rows = []
+    for duration in durations:
+        out = subprocess.run([sys.executable, "-c", code, str(duration)], capture_output=True, text=True, cwd=ROOT).stdout.split()
+        rows.append((duration, float(out[0]), float(out[1]), float(out[2]), out[3]))
+    return rows
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--quick", action="store_true", help="fewer repeats and shorter peer windows")
+    parser.add_argument("--out", type=Path, default=ROOT / "results" / "benchmarks.md")
+    args = parser.parse_args()
+    repeats = 5 if args.quick else 9
+
+    lines = ["# fsmrac benchmarks", "", f"Machine: {machine()}.", "",
+             f"Generated by `make bench` (`benchmarks/bench.py`) on {time.strftime('%Y-%m-%d')}.", ""]
+
+    kernel = kernel_rows(repeats)
+    lines += ["## Kernel (50 s, plant step = sample time = 1e-4 s: 500,000 steps; median of "
+              f"{repeats} after warm-up, one core)", "",
+              "| scenario | plant steps | wall time (ms) | plant steps / s |", "|---|---|---|---|"]
+    lines += [f"| {label} | {steps:,} | {seconds * 1e3:.1f} | {rate / 1e6:.2f} M |" for label, steps, seconds, rate in kernel]
+    print("\n".join(lines[-5:]), flush=True)
+
+    fs_rate = kernel[0][3]
+    peer = peer_rows(fs_rate, args.quick)
+    lines += ["", "## Peers (FS-MRAC challenge, same algorithm, per simulated plant step)", "",
+              "| implementation | plant steps run | wall time (s) | plant steps / s | kernel is faster by | max abs(delta roll angle) vs kernel (rad) |",
+              "|---|---|---|---|---|---|"]
+    lines += [f"| {name} | {steps:,} | {seconds:.2f} | {rate:,.0f} | {ratio:,.0f}x | {delta:.1e} |"
+              for name, steps, seconds, rate, ratio, delta in peer]
+    print("\n".join(lines[-4:]), flush=True)
+
+    cold, warm = jit_rows()
+    lines += ["", "## JIT", "",
+              f"- compile on an empty numba cache: {cold:.2f} s (first call minus second call, fresh process)",
+              f"- load from the on-disk cache: {warm:.3f} s"]
+    print("\n".join(lines[-2:]), flush=True)
+
+    with tempfile.TemporaryDirectory() as out_dir:
+        e2e = end_to_end_rows(Path(out_dir))
+    lines += ["", "## End to end (fresh process each; cold = empty numba cache, warm = median of 3)", "",
+              "| command | cold (s) | warm (s) |", "|---|---|---|"]
+    lines += [f"| `{label}` | {c:.2f} | {w:.2f} |" for label, c, w in e2e]
+    print("\n".join(lines[-4:]), flush=True)
+
+    durations = [50, 500] if args.quick else [50, 500, 3000]
+    scaling = scaling_rows(durations)
+    lines += ["", "## Cost and memory against simulated time (FS-MRAC, 1e-4 s, output.decimate = 1000)", "",
+              "| simulated time (s) | plant steps | simulate() (s) | kernel (s) | s per million steps | peak RSS (MiB) | status |",
+              "|---|---|---|---|---|---|---|"]
+    lines += [f"| {d:g} | {int(round(d / 1e-4)):,} | {t:.2f} | {k:.2f} | {t / (d / 1e-4) * 1e6:.3f} | {rss:.0f} | {status} |"
+              for d, t, k, rss, status in scaling]
+    print("\n".join(lines[-len(scaling):]), flush=True)
+
+    args.out.parent.mkdir(parents=True, exist_ok=True)
+    args.out.write_text("\n".join(lines) + "\n")
+    print(f"\nwrote {args.out}")
+
+
+if __name__ == "__main__":
+    main()
