@@ -60,7 +60,9 @@ class SimulationResult:
     diverged_at: Optional[float]
     metrics: dict[str, float]
     design: dict = field(default_factory=dict)
+    #: wall time inside the compiled kernel, and of the whole chunk loop (kernel + drawing signals)
     kernel_seconds: float = 0.0
+    loop_seconds: float = 0.0
 
     @property
     def ok(self) -> bool:

@@ -98,6 +98,7 @@ def simulate(scenario, progress: Optional[Callable[[float], None]] = None,
     max_angle = math.radians(scenario.simulation.max_roll_angle_deg)
 
     started = time.perf_counter()
+    kernel_seconds = 0.0
     row, n_begin, diverged = 0, 0, -1
     chunk = CHUNK_SAMPLES * m
     while n_begin <= n_final:
@@ -106,6 +107,7 @@ def simulate(scenario, progress: Optional[Callable[[float], None]] = None,
         times = np.arange(first, last + 1) * dt
         command = np.ascontiguousarray(prep.command.sample(times), dtype=float)
         noise = draw_noise(last - first + 1)
+        call = time.perf_counter()
         diverged, row = run_chunk(
             n_begin, n_end, n_final, h, m, decimate,
             x, z, held, W, beta, harmonic_cos, harmonic_sin,
@@ -117,12 +119,13 @@ def simulate(scenario, progress: Optional[Callable[[float], None]] = None,
             prep.noise.integrate_angle, max_angle,
             record, weights, row, acc,
         )
+        kernel_seconds += time.perf_counter() - call
         if progress is not None:
             progress(min(1.0, n_end / (n_final + 1)))
         if diverged >= 0:
             break
         n_begin = n_end
-    kernel_seconds = time.perf_counter() - started
+    loop_seconds = time.perf_counter() - started
 
     signals = {name: record[:row, i] for i, name in enumerate(RECORD_COLUMNS)}
     assert tuple(signals) == tuple(SIGNALS)
@@ -137,6 +140,7 @@ def simulate(scenario, progress: Optional[Callable[[float], None]] = None,
         metrics=_metrics(acc, W, law),
         design=law.report,
         kernel_seconds=kernel_seconds,
+        loop_seconds=loop_seconds,
     )
 
 
