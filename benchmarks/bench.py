@@ -68,13 +68,56 @@ def kernel_rows(repeats: int):
         scenario = load_scenario(path, ["output.plots=false"])
         prepared = prepare(scenario)
         simulate(scenario, prepared=prepared)
-        kernel = []
-        for _ in range(repeats):
-            kernel.append(simulate(scenario, prepared=prepared).kernel_seconds)
-        seconds = statistics.median(kernel)
+        runs = [simulate(scenario, prepared=prepared) for _ in range(repeats)]
+        kernel = statistics.median(r.kernel_seconds for r in runs)
+        loop = statistics.median(r.loop_seconds for r in runs)
         steps = scenario.n_steps
-        rows.append((label, steps, seconds, steps / seconds))
+        rows.append((label, steps, kernel, steps / kernel, loop))
     return rows
+
+
+def c_peer(repeats: int):
+    """benchmarks/c_loop.c built with cc -O3 -march=native, same inputs as the kernel (FS-MRAC)."""
+    import ctypes
+    import shutil
+
+    compiler = shutil.which("cc") or shutil.which("gcc")
+    if compiler is None:
+        return None
+    from fsmrac_cli.simulation.runner import padded_reference
+
+    with tempfile.TemporaryDirectory() as build:
+        library = Path(build) / "libfsmrac_loop.so"
+        subprocess.run([compiler, "-O3", "-march=native", "-shared", "-fPIC", "-o", str(library),
+                        str(ROOT / "benchmarks" / "c_loop.c"), "-lm"], check=True)
+        lib = ctypes.CDLL(str(library))
+    d, n, arr = ctypes.c_double, ctypes.c_long, np.ctypeslib.ndpointer(dtype=np.float64, flags="C")
+    lib.fsmrac_loop.restype = d
+    lib.fsmrac_loop.argtypes = [n, d, n, arr, arr, arr, d, d, arr, n, d, arr, arr, arr, arr, d, d, d, d, d, d,
+                                n, d, arr, arr, arr, arr, arr, arr]
+    scenario = load_scenario(FSMRAC, ["output.plots=false", "output.decimate=1"])
+    prepared = prepare(scenario)
+    law = prepared.law
+    ref_a, ref_b, k_ref = padded_reference(law)
+    samples = scenario.n_steps // scenario.steps_per_sample + 1
+    command, noise = peers._signals(prepared, samples)
+
+    def once():
+        out = np.zeros(samples)
+        work = [np.zeros(law.n_basis)] + [np.zeros(law.n_harmonics) for _ in range(4)]
+        start = time.perf_counter()
+        lib.fsmrac_loop(scenario.n_steps, scenario.plant_step, scenario.steps_per_sample, command, noise,
+                        prepared.plant.wing_rock, prepared.actuator.omega, prepared.actuator.zeta,
+                        prepared.disturbance.table, prepared.disturbance.table.size, prepared.disturbance.table_step,
+                        np.ascontiguousarray(ref_a.ravel()), ref_b, law.k_plant, k_ref, law.k_int, law.k_cmd,
+                        law.leak_a, law.leak_c, law.pb[0], law.pb[1], law.n_harmonics, law.omega0, out, *work)
+        return time.perf_counter() - start, out
+
+    once()
+    seconds = statistics.median(once()[0] for _ in range(repeats))
+    _, roll = once()
+    delta = float(np.max(np.abs(simulate(scenario, prepared=prepared).signals["roll_angle"] - roll)))
+    return scenario.n_steps, seconds, delta
 
 
 def peer_rows(kernel_steps_per_second: float, quick: bool):
@@ -160,9 +203,18 @@ def main() -> None:
     kernel = kernel_rows(repeats)
     lines += ["## Kernel (50 s, plant step = sample time = 1e-4 s: 500,000 steps; median of "
               f"{repeats} after warm-up, one core)", "",
-              "| scenario | plant steps | wall time (ms) | plant steps / s |", "|---|---|---|---|"]
-    lines += [f"| {label} | {steps:,} | {seconds * 1e3:.1f} | {rate / 1e6:.2f} M |" for label, steps, seconds, rate in kernel]
-    print("\n".join(lines[-5:]), flush=True)
+              "| scenario | plant steps | kernel (ms) | plant steps / s | with signal drawing in Python (ms) |",
+              "|---|---|---|---|---|"]
+    lines += [f"| {label} | {steps:,} | {seconds * 1e3:.1f} | {rate / 1e6:.2f} M | {loop * 1e3:.1f} |"
+              for label, steps, seconds, rate, loop in kernel]
+    c_loop = c_peer(repeats)
+    if c_loop is not None:
+        steps, seconds, delta = c_loop
+        lines += [f"| same FS-MRAC loop in C (`benchmarks/c_loop.c`, cc -O3 -march=native) | {steps:,} | "
+                  f"{seconds * 1e3:.1f} | {steps / seconds / 1e6:.2f} M | max abs(delta roll angle) {delta:.1e} rad |"]
+    lines += ["", "The kernel column is the time inside the compiled calls; the last column adds drawing the "
+              "command and noise per chunk in NumPy (the noise alone is 500,000 Gaussian draws)."]
+    print("\n".join(lines[-8:]), flush=True)
 
     fs_rate = kernel[0][3]
     peer = peer_rows(fs_rate, args.quick)
