@@ -112,7 +112,7 @@ def rk4_step(x, uc, d0, d_half, d1, h, wr, w2, two_zw):
 @njit(cache=True, fastmath=FASTMATH)
 def run_chunk(
     n_begin, n_end, n_final, h, m, decimate,
-    x, z, held, W, beta, harmonic_cos, harmonic_sin,
+    x, z, held, adaptive, n_basis, beta,
     command, noise, sample_begin,
     wr, omega_c, zeta_c,
     table, table_step, sin_amp, sin_omega, sin_phase,
@@ -124,8 +124,8 @@ def run_chunk(
 
     At each instant: sample the controller if due, accumulate metrics, record
     every ``decimate``-th instant, then (unless ``n == n_final``) take one RK4
-    step. ``x, z, held, W, harmonic_*`` and ``acc`` carry the state between
-    calls. Returns ``(instant divergence was detected or -1, next record row)``.
+    step. ``x, z, held, adaptive`` (weights W, then the harmonics' cos and
+    sin, then two work rows) and ``acc`` carry the state between calls. Returns ``(instant divergence was detected or -1, next record row)``.
 
     ``z`` (reference model + its angle integral) has 5 entries; smaller models
     are zero-padded (:func:`fsmrac_cli.simulation.runner.padded_reference`).
@@ -137,9 +137,15 @@ def run_chunk(
     w2 = omega_c * omega_c
     two_zw = 2.0 * zeta_c * omega_c
     inv_step = 1.0 / table_step
-    nb = W.shape[0]
-    rot_cos = np.empty(n_harm)
-    rot_sin = np.empty(n_harm)
+    # W, the harmonics and their rotations share one buffer: separate allocations
+    # can land a multiple of 4 KiB apart and make the CPU stall on false
+    # store-to-load dependencies (seen as a 2x slowdown in some processes)
+    nb = n_basis
+    W = adaptive[:nb]
+    harmonic_cos = adaptive[nb:nb + n_harm]
+    harmonic_sin = adaptive[nb + n_harm:nb + 2 * n_harm]
+    rot_cos = adaptive[nb + 2 * n_harm:nb + 3 * n_harm]
+    rot_sin = adaptive[nb + 3 * n_harm:nb + 4 * n_harm]
     for q in range(n_harm):
         rot_cos[q] = math.cos((q + 1) * omega0 * dt)
         rot_sin[q] = math.sin((q + 1) * omega0 * dt)

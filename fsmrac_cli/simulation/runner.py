@@ -89,8 +89,9 @@ def simulate(scenario, progress: Optional[Callable[[float], None]] = None,
     ref_a, ref_b, k_ref = padded_reference(law)
     z = np.zeros(REFERENCE_SIZE)
     held = np.zeros(7)
-    W, beta = np.zeros(nb), np.zeros(nb)
-    harmonic_cos, harmonic_sin = np.ones(max(law.n_harmonics, 1)), np.zeros(max(law.n_harmonics, 1))
+    beta = np.zeros(nb)
+    adaptive = np.zeros(nb + 4 * law.n_harmonics)  # [W | cos | sin | rotation work]
+    W = adaptive[:nb]
     acc = np.zeros(5)
     leak_a, leak_c = (law.leak_a, law.leak_c) if law.adaptive else (1.0, 0.0)
     table = np.ascontiguousarray(dist.table, dtype=float)
@@ -110,7 +111,7 @@ def simulate(scenario, progress: Optional[Callable[[float], None]] = None,
         call = time.perf_counter()
         diverged, row = run_chunk(
             n_begin, n_end, n_final, h, m, decimate,
-            x, z, held, W, beta, harmonic_cos, harmonic_sin,
+            x, z, held, adaptive, nb, beta,
             command, noise, first,
             prep.plant.wing_rock, prep.actuator.omega, prep.actuator.zeta,
             table, dist.table_step, dist.sine_amplitude, dist.sine_omega, dist.sine_phase,
