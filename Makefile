@@ -17,6 +17,7 @@ run: $(STAMP)
 
 test: $(STAMP)
 	$(BIN)/python -m pytest -q
+	$(BIN)/fsmrac batch configs/ci/*.yaml --junit results/junit.xml --out results/batch --no-progress
 
 bench: $(STAMP)
 	$(BIN)/python benchmarks/bench.py

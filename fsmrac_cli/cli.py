@@ -191,5 +191,144 @@ def compare(
     typer.echo(f"wrote {out}")
 
 
+class _Counter:
+    """A rich bar with counts and ETA for many runs, only on a TTY."""
+
+    def __init__(self, label: str, enabled: bool) -> None:
+        self.enabled = enabled and sys.stderr.isatty()
+        self.label = label
+        self.bar = None
+
+    def __call__(self, done: int, total: int) -> None:
+        if not self.enabled:
+            return
+        if self.bar is None:
+            from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
+
+            self.bar = Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(),
+                                TimeRemainingColumn(), transient=True)
+            self.bar.start()
+            self.task = self.bar.add_task(self.label, total=total)
+        self.bar.update(self.task, completed=done, total=total)
+
+    def close(self) -> None:
+        if self.bar is not None:
+            self.bar.stop()
+
+
+def _metrics_table(title: str, header: list[str], rows: list[list[str]]):
+    from rich.console import Console
+    from rich.table import Table
+
+    table = Table(title=title)
+    for name in header:
+        table.add_column(name, justify="right" if name not in ("status", "file", "scenario", "result") else "left")
+    for row in rows:
+        table.add_row(*row)
+    Console(width=None if sys.stdout.isatty() else 160).print(table)
+
+
+@app.command()
+def sweep(
+    file: Annotated[Path, typer.Argument(help="Sweep file (base: + grid: + seeds:) or a scenario file.")],
+    grid: Annotated[Optional[List[str]], typer.Option("--grid", help="Axis KEY=V1,V2,... or KEY=logspace(a,b,n); repeatable.")] = None,
+    seeds: Annotated[Optional[str], typer.Option("--seeds", help="Replicate every point over gust/noise seeds: 0:32, [1,2] or a count.")] = None,
+    set_: SetOption = None,
+    workers: Annotated[Optional[int], typer.Option("--workers", min=1, help="Local worker processes (default: all cores).")] = None,
+    scheduler: Annotated[Optional[str], typer.Option("--scheduler", help="Dask scheduler address tcp://HOST:PORT.")] = None,
+    out: Annotated[Optional[Path], typer.Option("--out", help="Sweep directory (default results/sweeps/<name>).")] = None,
+    no_plots: Annotated[bool, typer.Option("--no-plots", help="Do not draw the sweep plots.")] = False,
+    json_: JsonFlag = False,
+    no_progress: NoProgress = False,
+) -> None:
+    """Run a grid of scenarios (Cartesian product of axes x seeds) in parallel, resumably."""
+    from .errors import ConfigError, OutputError
+    from .sweep import load_sweep
+    from .sweep.run import run_sweep
+
+    try:
+        spec = load_sweep(file, grid, seeds, set_, out)
+    except ConfigError as exc:
+        _fail(str(exc))
+    counter = _Counter(f"sweep {spec.name}", not no_progress and not json_)
+    try:
+        outcome = run_sweep(spec, workers=workers, scheduler=scheduler, progress=counter, plots=not no_plots)
+    except (OutputError, ConfigError) as exc:
+        _fail(str(exc))
+    except KeyboardInterrupt:
+        counter.close()
+        typer.echo(f"interrupted: completed runs are kept in {spec.out / 'runs'}; rerun the same command to resume",
+                   err=True)
+        raise typer.Exit(130)
+    finally:
+        counter.close()
+    failed = outcome.count("failed")
+    if json_:
+        typer.echo(json.dumps({
+            "name": spec.name, "out": str(spec.out), "runs": len(outcome.rows), "ran": outcome.ran,
+            "skipped": outcome.skipped, "ok": outcome.count("ok"), "diverged": outcome.count("diverged"),
+            "failed": failed, "files": [str(p) for p in outcome.files],
+        }, indent=2))
+    else:
+        axis_keys = [a.key for a in spec.axes]
+        header = [*axis_keys, "seed", "status", "diverged_at", "rms_error_deg", "max_error_deg", "rms_aileron_deg"]
+        rows = [[str(r.get(k, "")) for k in axis_keys] + [
+            "" if r["seed"] is None else str(r["seed"]), r["status"],
+            "" if r["diverged_at"] is None else f"{r['diverged_at']:.4g}",
+            _number(r["rms_error_deg"]), _number(r["max_error_deg"]), _number(r["rms_aileron_deg"])]
+            for r in outcome.rows]
+        if len(rows) <= 60:
+            _metrics_table(f"sweep {spec.name}", header, rows)
+        typer.echo(f"{len(outcome.rows)} runs: {outcome.ran} run now, {outcome.skipped} already complete; "
+                   f"{outcome.count('ok')} ok, {outcome.count('diverged')} diverged, {failed} failed")
+        typer.echo(f"wrote {spec.out / 'summary.csv'}, {spec.out / 'summary.h5'}"
+                   + (f" and {len(outcome.files) - 2} plots" if len(outcome.files) > 2 else ""))
+    raise typer.Exit(1 if failed else 0)
+
+
+@app.command()
+def batch(
+    files: Annotated[List[Path], typer.Argument(help="Scenario files, each optionally with an expect: block.")],
+    junit: Annotated[Optional[Path], typer.Option("--junit", help="Write a JUnit XML report here.")] = None,
+    workers: Annotated[Optional[int], typer.Option("--workers", min=1, help="Worker processes (default: all cores).")] = None,
+    out: Annotated[Path, typer.Option("--out", help="Directory for the runs' HDF5 files.")] = Path("results/batch"),
+    no_progress: NoProgress = False,
+) -> None:
+    """Run scenarios and check their expectations (CI gate): exit 1 if any fails."""
+    from .batch import run_batch, write_junit
+    from .config import load_scenario
+    from .errors import ConfigError, OutputError
+
+    cases, problems = [], []
+    for path in files:
+        try:
+            cases.append((path, load_scenario(path)))
+        except ConfigError as exc:
+            problems.append(str(exc))
+    names = [s.name for _, s in cases]
+    duplicate = next((n for n in names if names.count(n) > 1), None)
+    if duplicate:
+        problems.append(f"{duplicate}: two scenarios share this name and would write the same file. "
+                        "Fix: give each scenario file its own name:.")
+    if problems:
+        _fail("\n".join(problems))
+    counter = _Counter("batch", not no_progress)
+    started = time.perf_counter()
+    try:
+        results = run_batch(cases, out, workers=workers, progress=counter)
+        seconds = time.perf_counter() - started
+        if junit is not None:
+            write_junit(results, seconds, junit)
+    except OutputError as exc:
+        _fail(str(exc))
+    finally:
+        counter.close()
+    rows = [[r.scenario.name, r.row["status"], _number(r.row["rms_error_deg"]), _number(r.row["max_error_deg"]),
+             "pass" if r.passed else "FAIL: " + "; ".join(r.failures)] for r in results]
+    _metrics_table(f"batch: {sum(r.passed for r in results)} of {len(results)} pass ({seconds:.1f} s)",
+                   ["scenario", "status", "rms_error_deg", "max_error_deg", "result"], rows)
+    raise typer.Exit(0 if all(r.passed for r in results) else 1)
+
+
 def main() -> None:  # pragma: no cover - entry point
     app()

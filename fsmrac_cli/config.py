@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import copy
 from pathlib import Path
-from typing import Any, Optional
+from typing import Any, Literal, Optional
 
 import yaml
 from pydantic import BaseModel, Field, ValidationError, model_validator
@@ -56,6 +56,47 @@ class SimulationConfig(Section):
     max_roll_angle_deg: float = Field(180.0, gt=0)
 
 
+class Bound(Section):
+    """``{min: a, max: b}``: either may be left out."""
+
+    min: Optional[float] = None
+    max: Optional[float] = None
+
+    def holds(self, value: float) -> bool:
+        if value is None or value != value:  # NaN never satisfies a bound
+            return False
+        return (self.min is None or value >= self.min) and (self.max is None or value <= self.max)
+
+    def text(self) -> str:
+        parts = ([f">= {self.min:g}"] if self.min is not None else []) + ([f"<= {self.max:g}"] if self.max is not None else [])
+        return " and ".join(parts) or "any"
+
+
+class Expectations(Section):
+    """What ``fsmrac batch`` checks after the run (CI gates)."""
+
+    status: Optional[Literal["ok", "diverged"]] = None
+    diverged_at: Optional[Bound] = None
+    rms_error_deg: Optional[Bound] = None
+    max_error_deg: Optional[Bound] = None
+    rms_aileron_deg: Optional[Bound] = None
+    rms_estimation_error: Optional[Bound] = None
+    final_weight_norm: Optional[Bound] = None
+
+    def failures(self, status: str, diverged_at, metrics: dict) -> list[str]:
+        """Each expectation that does not hold, as one line."""
+        out = []
+        if self.status is not None and status != self.status:
+            out.append(f"status is {status}, expected {self.status}")
+        if self.diverged_at is not None and not self.diverged_at.holds(diverged_at):
+            out.append(f"diverged_at = {diverged_at}, expected {self.diverged_at.text()}")
+        for name in ("rms_error_deg", "max_error_deg", "rms_aileron_deg", "rms_estimation_error", "final_weight_norm"):
+            bound = getattr(self, name)
+            if bound is not None and not bound.holds(metrics.get(name)):
+                out.append(f"{name} = {metrics.get(name):.6g}, expected {bound.text()}")
+        return out
+
+
 class Scenario(Section):
     """One resolved scenario. SI units; a field in degrees says so in its name."""
 
@@ -73,6 +114,7 @@ class Scenario(Section):
     controller: ComponentConfig
     output: OutputConfig = OutputConfig()
     simulation: SimulationConfig = SimulationConfig()
+    expect: Optional[Expectations] = None
 
     @model_validator(mode="after")
     def _steps(self):
@@ -108,6 +150,17 @@ class Scenario(Section):
 
     def to_yaml(self) -> str:
         return yaml.safe_dump(self.to_dict(), sort_keys=False)
+
+    def identity(self) -> str:
+        """Hash of what determines the traces (not the name, output place or expectations)."""
+        import hashlib
+        import json
+
+        data = self.to_dict()
+        for key in ("name", "description", "expect"):
+            data.pop(key, None)
+        data["output"] = {"decimate": data["output"]["decimate"]}
+        return hashlib.sha256(json.dumps(data, sort_keys=True).encode()).hexdigest()
 
     def seeds(self) -> dict[str, int]:
         out = {}
@@ -191,9 +244,15 @@ def parse_override(text: str) -> tuple[list[str], Any]:
 
 
 def apply_overrides(data: dict, overrides: list[str], source: Path) -> dict:
+    """Apply ``KEY=VALUE`` texts (``--set``)."""
+    return apply_pairs(data, [(*parse_override(text), text) for text in overrides], source)
+
+
+def apply_pairs(data: dict, pairs: list, source: Path) -> dict:
+    """Apply ``(key path, value, label)`` triples; a dict value for a section merges
+    into it unless its ``kind`` differs (then it replaces the section)."""
     data = copy.deepcopy(data)
-    for text in overrides:
-        path, value = parse_override(text)
+    for path, value, text in pairs:
         node = data
         for i, part in enumerate(path[:-1]):
             child = node.get(part)

@@ -1,0 +1,143 @@
+"""Run many scenarios: a local process pool (default) or a Dask cluster.
+
+Every run writes its own HDF5 file atomically (``runs/<key>.h5``) and returns a
+small summary row, so memory stays flat however large the grid. A run whose
+file exists is complete (the rename is atomic) and is skipped on a rerun. A run
+that raises is recorded as ``failed`` with its message and the others go on.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import time
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from concurrent.futures.process import BrokenProcessPool
+from pathlib import Path
+from typing import Callable, Optional
+
+METRICS = ("rms_error_deg", "max_error_deg", "rms_aileron_deg", "rms_estimation_error", "final_weight_norm")
+
+
+def warm_kernel() -> None:
+    """Compile (or load from cache) the kernel with a tiny run."""
+    from ..config import scenario_from_dict
+    from ..simulation import simulate
+
+    simulate(scenario_from_dict({"name": "warm", "duration": 0.01, "controller": {"kind": "fsmrac"},
+                                 "disturbance": {"kind": "filtered_gust"}}))
+
+
+def run_one(scenario_dict: dict, path: str, source: str) -> dict:
+    """Worker task: validate, simulate, write ``path``; never raises."""
+    from ..config import scenario_from_dict
+
+    started = time.perf_counter()
+    try:
+        from ..simulation import simulate
+
+        scenario = scenario_from_dict(scenario_dict, source)
+        result = simulate(scenario)
+        result.save(Path(path))
+        row = {"status": result.status, "diverged_at": result.diverged_at, "message": "",
+               **{m: result.metrics.get(m, math.nan) for m in METRICS}}
+    except Exception as exc:  # recorded, and the sweep goes on
+        row = {"status": "failed", "diverged_at": None, "message": f"{type(exc).__name__}: {exc}",
+               **{m: math.nan for m in METRICS}}
+    row["seconds"] = time.perf_counter() - started
+    row["file"] = path
+    return row
+
+
+def read_row(path: Path) -> Optional[dict]:
+    """The summary row of a complete run file, or None if it cannot be read."""
+    try:
+        import h5py
+
+        with h5py.File(path, "r") as f:
+            attrs = f.attrs
+            diverged = float(attrs["diverged_at"])
+            metrics = dict(f["metrics"].attrs)
+            return {"status": str(attrs["status"]), "diverged_at": None if math.isnan(diverged) else diverged,
+                    "message": "", **{m: float(metrics.get(m, math.nan)) for m in METRICS},
+                    "seconds": 0.0, "file": str(path)}
+    except (OSError, KeyError, ValueError):
+        return None
+
+
+def execute(jobs: list[tuple[str, dict, str]], source: str, workers: Optional[int] = None,
+            scheduler: Optional[str] = None, on_row: Optional[Callable[[str, dict], None]] = None) -> dict[str, dict]:
+    """Run ``(key, scenario dict, output path)`` jobs; returns ``{key: row}``.
+
+    Parameters
+    ----------
+    workers
+        Local processes (default: all cores). Ignored with ``scheduler``.
+    scheduler
+        ``tcp://HOST:PORT`` of a Dask distributed scheduler.
+    on_row
+        Called as each run finishes (progress).
+    """
+    rows: dict[str, dict] = {}
+    if not jobs:
+        return rows
+    if scheduler:
+        return _execute_dask(jobs, source, scheduler, on_row)
+    workers = max(1, workers or os.cpu_count() or 1)
+    warm_kernel()  # fills the on-disk cache once, before fanning out
+    if workers == 1:
+        for key, data, path in jobs:
+            rows[key] = run_one(data, path, source)
+            if on_row:
+                on_row(key, rows[key])
+        return rows
+    import multiprocessing
+
+    paths = {key: path for key, _, path in jobs}
+    context = multiprocessing.get_context("spawn")
+    pool = ProcessPoolExecutor(max_workers=min(workers, len(jobs)), mp_context=context, initializer=warm_kernel)
+    try:
+        futures = {pool.submit(run_one, data, path, source): key for key, data, path in jobs}
+        for future in as_completed(futures):
+            key = futures[future]
+            try:
+                rows[key] = future.result()
+            except BrokenProcessPool as exc:
+                rows[key] = _failed(f"worker process died ({exc})", paths[key])
+            if on_row:
+                on_row(key, rows[key])
+    except KeyboardInterrupt:
+        pool.shutdown(wait=False, cancel_futures=True)
+        raise
+    finally:
+        pool.shutdown(wait=True, cancel_futures=True)
+    return rows
+
+
+def _failed(message: str, path: str) -> dict:
+    return {"status": "failed", "diverged_at": None, "message": message, **{m: math.nan for m in METRICS},
+            "seconds": 0.0, "file": path}
+
+
+def _execute_dask(jobs, source, scheduler, on_row) -> dict[str, dict]:
+    try:
+        from distributed import Client, as_completed as dask_completed
+    except ImportError:
+        from ..errors import ConfigError
+
+        raise ConfigError(
+            f"--scheduler {scheduler}: dask.distributed is not installed. Fix: pip install 'fsmrac[dask]'."
+        ) from None
+    rows: dict[str, dict] = {}
+    with Client(scheduler, timeout="20s") as client:
+        client.run(warm_kernel)
+        keys = [key for key, _, _ in jobs]
+        futures = client.map(run_one, [d for _, d, _ in jobs], [p for _, _, p in jobs], [source] * len(jobs),
+                             key=[f"fsmrac-{k}" for k in keys], pure=False)
+        by_future = {f.key: k for f, k in zip(futures, keys)}
+        for future in dask_completed(futures):
+            key = by_future[future.key]
+            rows[key] = future.result()
+            if on_row:
+                on_row(key, rows[key])
+    return rows

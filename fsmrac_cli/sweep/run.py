@@ -1,0 +1,82 @@
+"""Run a resolved :class:`~.spec.SweepSpec`: skip complete runs, execute the rest,
+write the summary table and plots."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Callable, Optional
+
+from .. import __version__
+from ..storage import check_writable
+from .execute import execute, read_row
+from .spec import SweepSpec
+from .summary import write_csv, write_hdf5
+
+
+@dataclass
+class SweepOutcome:
+    rows: list[dict]
+    ran: int
+    skipped: int
+    files: list[Path] = field(default_factory=list)
+
+    def count(self, status: str) -> int:
+        return sum(1 for r in self.rows if r["status"] == status)
+
+
+def run_sweep(spec: SweepSpec, workers: Optional[int] = None, scheduler: Optional[str] = None,
+              progress: Optional[Callable[[int, int], None]] = None, plots: bool = True) -> SweepOutcome:
+    """Execute the runs of ``spec`` that have no complete file yet; summarise all of them."""
+    check_writable(spec.out)
+    runs_dir = spec.out / "runs"
+    check_writable(runs_dir)
+    results: dict[str, dict] = {}
+    jobs = []
+    for run in spec.runs:
+        path = runs_dir / f"{run.key}.h5"
+        row = read_row(path) if path.exists() else None
+        if row is not None:
+            results[run.key] = row
+        else:
+            jobs.append((run.key, run.scenario.to_dict(), str(path)))
+    skipped = len(results)
+    total = len(spec.runs)
+    if progress:
+        progress(skipped, total)
+
+    def on_row(key, row):
+        results[key] = row
+        if progress:
+            progress(len(results), total)
+
+    try:
+        execute(jobs, str(spec.source), workers=workers, scheduler=scheduler, on_row=on_row)
+    finally:  # also on Ctrl-C: what completed is summarised, and the sweep stays resumable
+        outcome = _summarise(spec, results, skipped, plots=plots and len(results) == total)
+    return outcome
+
+
+def _summarise(spec: SweepSpec, results: dict, skipped: int, plots: bool) -> SweepOutcome:
+    axis_keys = [axis.key for axis in spec.axes]
+    rows = []
+    for run in spec.runs:
+        if run.key not in results:
+            continue
+        row = {"key": run.key, "seed": run.seed, **results[run.key], "point": run.point, "labels": run.labels}
+        for key, value in run.point.items():
+            row[key] = run.labels[key]
+            row[f"{key}__value"] = value
+        rows.append(row)
+    files = [
+        write_csv(rows, axis_keys, spec.out / "summary.csv"),
+        write_hdf5(rows, axis_keys, spec.out / "summary.h5",
+                   {"fsmrac_version": __version__, "name": spec.name, "base": str(spec.base),
+                    "axes": ",".join(axis_keys), "seeds": ",".join(map(str, spec.seeds))}),
+    ]
+    if plots and rows:
+        from .plots import plot_sweep
+
+        files += plot_sweep(rows, spec.axes, spec.out)
+    return SweepOutcome(rows, len(results) - skipped, skipped, files)
+

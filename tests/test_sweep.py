@@ -1,0 +1,162 @@
+"""Sweeps: specification, Cartesian product, resume, failures, summary, plots, Dask."""
+
+import csv
+import json
+
+import h5py
+import numpy as np
+import pytest
+from typer.testing import CliRunner
+
+from fsmrac_cli.cli import app
+from fsmrac_cli.errors import ConfigError
+from fsmrac_cli.sweep import load_sweep, parse_axis, parse_seeds
+from fsmrac_cli.sweep.execute import execute
+from fsmrac_cli.sweep.run import run_sweep
+
+from conftest import CONFIGS
+
+runner = CliRunner()
+SHORT = ["duration=1.0", "output.decimate=100"]
+
+
+def test_axis_and_seed_parsing():
+    assert parse_axis("sample_time=1e-4,1e-3").values == (1e-4, 1e-3)
+    assert parse_axis("controller={kind: mfc},{kind: mrac, gamma: 2}").values == ({"kind": "mfc"}, {"kind": "mrac", "gamma": 2})
+    np.testing.assert_allclose(parse_axis("x=logspace(-2, 2, 5)").values, [0.01, 0.1, 1, 10, 100])
+    assert parse_axis("x=linspace(0, 1, 3)").values == (0.0, 0.5, 1.0)
+    assert parse_seeds("0:4") == (0, 1, 2, 3)
+    assert parse_seeds("[3, 7]") == (3, 7)
+    assert parse_seeds(3) == (0, 1, 2)
+    with pytest.raises(ConfigError, match="START:STOP"):
+        parse_seeds("5:2")
+
+
+def test_cartesian_product_and_seeds(tmp_path):
+    spec = load_sweep(CONFIGS / "challenge.yaml", ["sample_time=1e-4,1e-3", "actuator.omega=40,50,60"], "0:2",
+                      SHORT, tmp_path)
+    assert len(spec.runs) == 12
+    assert len({run.key for run in spec.runs}) == 12
+    run = next(r for r in spec.runs if r.point == {"sample_time": 1e-3, "actuator.omega": 60} and r.seed == 1)
+    assert run.scenario.sample_time == 1e-3 and run.scenario.actuator.omega == 60
+    assert run.scenario.disturbance.seed == 1 and run.scenario.noise.seed == 1
+    assert run.scenario.duration == 1.0 and run.scenario.output.plots is False
+
+
+def test_bad_point_is_reported_before_running(tmp_path):
+    with pytest.raises(ConfigError, match=r"sample_time: must be an integer multiple.*sweep point sample_time=0.00015"):
+        load_sweep(CONFIGS / "challenge.yaml", ["sample_time=1e-4,1.5e-4"], None, SHORT, tmp_path)
+
+
+def test_shipped_sweep_files_resolve():
+    sizes = {}
+    for path in sorted((CONFIGS / "sweeps").glob("*.yaml")):
+        sizes[path.stem] = len(load_sweep(path).runs)
+    assert sizes == {"actuator": 36, "gusts": 9, "monte_carlo": 96, "sample_time": 24}
+
+
+def test_sweep_runs_resumes_and_summarises(tmp_path):
+    spec = load_sweep(CONFIGS / "challenge.yaml", ["sample_time=1e-4,1e-3",
+                      "controller={kind: mfc},{kind: fsmrac, leakage: sigma}"], None, SHORT, tmp_path)
+    first = run_sweep(spec, workers=2)
+    assert (first.ran, first.skipped) == (4, 0)
+    statuses = {(r["sample_time"], r["controller"]): r["status"] for r in first.rows}
+    assert statuses[("0.001", "mfc")] == "diverged"  # the ZOH MFC at 1 ms
+    assert statuses[("0.0001", "fsmrac(leakage=sigma)")] == "ok"
+    files = sorted(p.name for p in (tmp_path / "runs").iterdir())
+    assert files == sorted(f"{r.key}.h5" for r in spec.runs)
+    stamps = {p: p.stat().st_mtime_ns for p in (tmp_path / "runs").iterdir()}
+    again = run_sweep(load_sweep(CONFIGS / "challenge.yaml", ["sample_time=1e-4,1e-3",
+                      "controller={kind: mfc},{kind: fsmrac, leakage: sigma}"], None, SHORT, tmp_path), workers=2)
+    assert (again.ran, again.skipped) == (0, 4)
+    assert {p: p.stat().st_mtime_ns for p in (tmp_path / "runs").iterdir()} == stamps
+    with open(tmp_path / "summary.csv") as f:
+        table = list(csv.DictReader(f))
+    assert len(table) == 4 and {"sample_time", "controller", "status", "rms_error_deg", "diverged_at"} <= set(table[0])
+    with h5py.File(tmp_path / "summary.h5") as f:
+        assert f["summary/status"].shape == (4,)
+        np.testing.assert_array_equal(np.sort(f["summary/sample_time_value"][()]), [1e-4, 1e-4, 1e-3, 1e-3])
+    assert (tmp_path / "map_sample_time_controller.png").exists() is False
+    assert (tmp_path / "rms_error_deg_vs_sample_time.png").exists()
+
+
+def test_a_completed_run_survives_an_interrupted_sweep(tmp_path):
+    spec = load_sweep(CONFIGS / "challenge.yaml", ["actuator.omega=40,50,60"], None, SHORT, tmp_path)
+    done = []
+
+    def stop_after_first(count, total):
+        if count == 1:
+            done.append(count)
+            raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        run_sweep(spec, workers=1, progress=lambda c, t: stop_after_first(c, t) if c else None)
+    complete = list((tmp_path / "runs").glob("*.h5"))
+    assert len(complete) == 1
+    with open(tmp_path / "summary.csv") as f:
+        assert len(list(csv.DictReader(f))) == 1
+    resumed = run_sweep(load_sweep(CONFIGS / "challenge.yaml", ["actuator.omega=40,50,60"], None, SHORT, tmp_path),
+                        workers=1)
+    assert (resumed.ran, resumed.skipped) == (2, 1)
+
+
+def test_a_run_that_raises_is_recorded_and_the_rest_go_on(tmp_path):
+    good = load_sweep(CONFIGS / "challenge.yaml", [], None, SHORT, tmp_path).runs[0].scenario.to_dict()
+    bad = dict(good, controller={"kind": "no-such-controller"})
+    rows = execute([("a", bad, str(tmp_path / "a.h5")), ("b", good, str(tmp_path / "b.h5"))], "test", workers=1)
+    assert rows["a"]["status"] == "failed" and "no-such-controller" in rows["a"]["message"]
+    assert rows["b"]["status"] == "ok" and (tmp_path / "b.h5").exists() and not (tmp_path / "a.h5").exists()
+
+
+def test_dask_localcluster_gives_the_local_pool_results(tmp_path):
+    distributed = pytest.importorskip("distributed")
+    axes = ["sample_time=1e-4,1e-3", "controller={kind: mrac},{kind: fsmrac, leakage: sigma}"]
+    local = run_sweep(load_sweep(CONFIGS / "challenge.yaml", axes, None, SHORT, tmp_path / "local"), workers=2,
+                      plots=False)
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, host="127.0.0.1", processes=True,
+                                  dashboard_address=None) as cluster:
+        remote = run_sweep(load_sweep(CONFIGS / "challenge.yaml", axes, None, SHORT, tmp_path / "dask"),
+                           scheduler=cluster.scheduler_address, plots=False)
+    assert remote.ran == 4
+    fields = ["status", "rms_error_deg", "max_error_deg", "rms_aileron_deg", "rms_estimation_error", "final_weight_norm"]
+    by_key = {r["key"]: r for r in local.rows}
+    for row in remote.rows:
+        assert [row[f] for f in fields] == [by_key[row["key"]][f] for f in fields]
+    for path in (tmp_path / "local" / "runs").glob("*.h5"):
+        with h5py.File(path) as a, h5py.File(tmp_path / "dask" / "runs" / path.name) as b:
+            np.testing.assert_array_equal(a["signals/roll_angle"][()], b["signals/roll_angle"][()])
+
+
+def test_cli_sweep_json_and_bad_grid(tmp_path):
+    args = ["sweep", str(CONFIGS / "challenge.yaml"), "--grid", "actuator.omega=40,50", "--seeds", "0:2",
+            "--set", "duration=1.0", "--set", "output.decimate=100", "--out", str(tmp_path), "--json", "--workers", "1"]
+    result = runner.invoke(app, args)
+    assert result.exit_code == 0, result.output
+    payload = json.loads(result.stdout)
+    assert (payload["runs"], payload["ran"], payload["ok"]) == (4, 4, 4)
+    assert str(tmp_path / "rms_error_deg_vs_actuator_omega.png") in payload["files"]
+    result = runner.invoke(app, ["sweep", str(CONFIGS / "challenge.yaml"), "--grid", "controller.N=0", "--out", str(tmp_path / "x")])
+    assert result.exit_code == 2
+    assert "controller.N: input should be greater than or equal to 1, got 0" in result.stderr
+    assert not (tmp_path / "x").exists()
+
+
+def test_cli_batch_gates(tmp_path):
+    good = tmp_path / "good.yaml"
+    good.write_text(f"extends: {CONFIGS / 'challenge.yaml'}\nname: good\nduration: 1.0\n"
+                    "output: {plots: false, decimate: 100}\nexpect: {status: ok, rms_error_deg: {max: 10}}\n")
+    bad = tmp_path / "bad.yaml"
+    bad.write_text(f"extends: {CONFIGS / 'challenge.yaml'}\nname: bad\nduration: 1.0\n"
+                   "output: {plots: false, decimate: 100}\nexpect: {rms_error_deg: {max: 1.0e-9}}\n")
+    junit = tmp_path / "report.xml"
+    result = runner.invoke(app, ["batch", str(good), "--junit", str(junit), "--out", str(tmp_path / "b"), "--workers", "1"])
+    assert result.exit_code == 0, result.output
+    assert 'tests="1" failures="0"' in junit.read_text()
+    result = runner.invoke(app, ["batch", str(good), str(bad), "--junit", str(junit), "--out", str(tmp_path / "b"), "--workers", "1"])
+    assert result.exit_code == 1
+    text = junit.read_text()
+    assert 'tests="2" failures="1"' in text and "rms_error_deg = " in text and "expected &lt;= 1e-09" in text
+    typo = tmp_path / "typo.yaml"
+    typo.write_text("name: t\ncontroller: {kind: mfc}\nexpect: {rms_eror_deg: {max: 1}}\n")
+    result = runner.invoke(app, ["batch", str(typo)])
+    assert result.exit_code == 2 and "expect.rms_eror_deg: extra inputs are not permitted" in result.stderr
