@@ -200,6 +200,33 @@ def scaling_rows(durations):
     return rows
 
 
+def sweep_scale_rows(kernel_seconds: float):
+    """A 100-run grid of the 50 s challenge (100 gust/noise seeds) on all cores, end to end."""
+    cores = os.cpu_count() or 1
+    with tempfile.TemporaryDirectory() as out:
+        cmd = [str(BIN / "fsmrac"), "sweep", str(FSMRAC), "--seeds", "0:100", "--set", "output.decimate=100",
+               "--out", out, "--no-plots", "--no-progress"]
+        seconds = run(cmd)
+        runs = len(list(Path(out, "runs").glob("*.h5")))
+        resumed = run(cmd)
+    ideal = 100 * kernel_seconds / cores
+    return seconds, runs, resumed, ideal, cores
+
+
+def sweep_memory_rows(sizes):
+    """Peak memory of the sweep's parent process as the grid grows (runs of 1 s)."""
+    code = ("import sys, tempfile; from fsmrac_cli.sweep import load_sweep; from fsmrac_cli.sweep.run import run_sweep;"
+            "out = tempfile.mkdtemp();"
+            f"spec = load_sweep(r'{FSMRAC}', [], '0:' + sys.argv[1], ['duration=1.0', 'output.decimate=100'], out);"
+            "run_sweep(spec, plots=False);"
+            "print([l for l in open('/proc/self/status') if l.startswith('VmHWM')][0].split()[1])")
+    rows = []
+    for size in sizes:
+        kib = subprocess.run([sys.executable, "-c", code, str(size)], capture_output=True, text=True, cwd=ROOT).stdout
+        rows.append((size, int(kib) / 1024))
+    return rows
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="fewer repeats and shorter peer windows")
@@ -265,6 +292,18 @@ def main() -> None:
     lines += [f"| {d:g} | {int(round(d / 1e-4)):,} | {t:.2f} | {k:.2f} | {t / (d / 1e-4) * 1e6:.3f} | {rss:.0f} | {status} |"
               for d, t, k, rss, status in scaling]
     print("\n".join(lines[-len(scaling):]), flush=True)
+
+    seconds, runs, resumed, ideal, cores = sweep_scale_rows(kernel[0][2])
+    lines += ["", f"## Sweep scale (100 runs of the 50 s challenge, 100 seeds, {cores} worker processes, output.decimate = 100)", "",
+              "| what | value |", "|---|---|",
+              f"| wall time, end to end (start-up, 100 HDF5 files, summary) | {seconds:.2f} s |",
+              f"| runs per second | {runs / seconds:.1f} |",
+              f"| ideal: 100 x single-run kernel time / {cores} cores | {ideal:.2f} s |",
+              f"| ratio to the ideal | {seconds / ideal:.1f}x |",
+              f"| the same sweep again (all 100 runs complete: resumed, nothing redone) | {resumed:.2f} s |"]
+    memory = sweep_memory_rows([50, 400])
+    lines += [f"| peak memory of the sweep's parent process, {n} runs | {mib:.0f} MiB |" for n, mib in memory]
+    print("\n".join(lines[-9:]), flush=True)
 
     args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text("\n".join(lines) + "\n")

@@ -24,6 +24,9 @@ from .registry import Registry
 from .schema import ComponentConfig, Section
 from .signals import COMMANDS, DISTURBANCES, NOISES
 
+#: libyaml's emitter when present (10x faster than the pure-Python one; same output).
+_DUMPER = getattr(yaml, "CSafeDumper", yaml.SafeDumper)
+
 #: Component sections: field -> (registry, default section).
 COMPONENTS: dict[str, tuple[Registry, Optional[dict]]] = {
     "plant": (PLANTS, {"kind": "delta_wing_roll"}),
@@ -149,7 +152,7 @@ class Scenario(Section):
         return self.model_dump(mode="json", serialize_as_any=True)
 
     def to_yaml(self) -> str:
-        return yaml.safe_dump(self.to_dict(), sort_keys=False)
+        return yaml.dump(self.to_dict(), Dumper=_DUMPER, sort_keys=False)
 
     def identity(self) -> str:
         """Hash of what determines the traces (not the name, output place or expectations)."""

@@ -94,7 +94,7 @@ def execute(jobs: list[tuple[str, dict, str]], source: str, workers: Optional[in
     import multiprocessing
 
     paths = {key: path for key, _, path in jobs}
-    context = multiprocessing.get_context("spawn")
+    context = multiprocessing.get_context("fork" if "fork" in multiprocessing.get_all_start_methods() else "spawn")
     pool = ProcessPoolExecutor(max_workers=min(workers, len(jobs)), mp_context=context, initializer=warm_kernel)
     try:
         futures = {pool.submit(run_one, data, path, source): key for key, data, path in jobs}
