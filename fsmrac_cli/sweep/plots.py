@@ -70,8 +70,9 @@ def _metric_vs_axis(rows, axis, others, out_dir, metric) -> Path:
             ax.plot(xs, mean, "o-", color=color, label=label, ms=4)
             if np.any(half > 0):
                 ax.fill_between(xs, mean - half, mean + half, color=color, alpha=0.2)
-        for x, status in bad[label]:
-            ax.plot([x], [1.0], "x", color=color, ms=9, mew=2, transform=ax.get_xaxis_transform(), clip_on=False)
+        if bad[label]:
+            ax.plot([x for x, _ in bad[label]], [0.96] * len(bad[label]), "x", color=color, ms=9, mew=2,
+                    transform=ax.get_xaxis_transform(), label=f"{label}: diverged or failed")
     values = [float(v) for v in axis.values]
     if min(values) > 0 and max(values) / min(values) > 50:
         ax.set_xscale("log")
@@ -79,7 +80,7 @@ def _metric_vs_axis(rows, axis, others, out_dir, metric) -> Path:
         ax.set_yscale("log")
     ax.set_xlabel(axis.key)
     ax.set_ylabel(metric + (" (mean, 95 % interval over seeds)" if any(len(v) > 1 for g in groups.values() for v in g.values()) else ""))
-    ax.set_title(f"{metric} against {axis.key}; x at the top = diverged or failed", fontsize=10)
+    ax.set_title(f"{metric} against {axis.key} (x near the top: diverged or failed)", fontsize=10)
     ax.grid(alpha=0.3, which="both")
     ax.legend(fontsize=7, loc="best")
     path = out_dir / f"{metric}_vs_{axis.key.replace('.', '_')}.png"
