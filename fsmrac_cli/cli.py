@@ -330,5 +330,150 @@ def batch(
     raise typer.Exit(0 if all(r.passed for r in results) else 1)
 
 
+def _jsonable(value):
+    if isinstance(value, complex):
+        return [value.real, value.imag]
+    if isinstance(value, dict):
+        return {k: _jsonable(v) for k, v in value.items() if not k.startswith("_")}
+    if isinstance(value, (list, tuple)):
+        return [_jsonable(v) for v in value]
+    if isinstance(value, float) and not math.isfinite(value):
+        return None if math.isnan(value) else ("inf" if value > 0 else "-inf")
+    return value
+
+
+def _print_tree(data, indent: int = 0) -> None:
+    pad = "  " * indent
+    for key, value in data.items():
+        if key.startswith("_"):
+            continue
+        if isinstance(value, dict):
+            typer.echo(f"{pad}{key}:")
+            _print_tree(value, indent + 1)
+        elif isinstance(value, list) and value and isinstance(value[0], complex):
+            typer.echo(f"{pad}{key}: " + ", ".join(f"{v.real:.6g}{v.imag:+.6g}j" for v in value))
+        elif isinstance(value, list) and value and isinstance(value[0], list):
+            typer.echo(f"{pad}{key}: " + "; ".join("[" + ", ".join(f"{x:.6g}" for x in row) + "]" for row in value))
+        elif isinstance(value, list):
+            typer.echo(f"{pad}{key}: [" + ", ".join(f"{x:.6g}" if isinstance(x, float) else str(x) for x in value) + "]")
+        elif isinstance(value, float):
+            typer.echo(f"{pad}{key}: {value:.6g}")
+        else:
+            typer.echo(f"{pad}{key}: {value}")
+
+
+@app.command()
+def analyze(
+    file: Annotated[Path, typer.Argument(help="Scenario YAML file.")],
+    run_file: Annotated[Optional[Path], typer.Option("--run", help="FS-MRAC run (.h5) for the Lyapunov bounds (4.32), (4.33).")] = None,
+    set_: SetOption = None,
+    out: Annotated[Optional[Path], typer.Option("--out", help="Directory for the Bode plots (default results/analysis/<name>).")] = None,
+    json_: JsonFlag = False,
+) -> None:
+    """Design, MFC transfer functions and Bode plots, sampled and linearised loop stability, Lyapunov bounds."""
+    from .analysis import frequency, stability
+    from .api import design_summary
+    from .errors import OutputError
+    from .storage import check_writable, read_result
+
+    scenario = _load(file, set_)
+    directory = out or Path("results") / "analysis" / scenario.name
+    try:
+        check_writable(directory)
+    except OutputError as exc:
+        _fail(str(exc))
+    report = {"design": design_summary(scenario)}
+    mfc = frequency.mfc_frequency_analysis(scenario)
+    report["mfc_frequency"] = mfc
+    d, n = mfc["disturbance_to_roll_angle"], mfc["noise_to_roll_angle"]
+    report["plots"] = [
+        str(frequency.bode_plot(mfc["_tf"]["disturbance"], directory / "fig_2_5.png",
+                                "disturbance to roll angle (2.38)", (d["peak_frequency_rad_s"], d["peak_magnitude_db"]))),
+        str(frequency.bode_plot(mfc["_tf"]["noise"], directory / "fig_2_7.png",
+                                "roll-rate noise to roll angle (2.46)", (n["peak_frequency_rad_s"], n["peak_magnitude_db"]))),
+    ]
+    report["mfc_sampled_loop"] = stability.mfc_sampled_analysis(scenario)
+    if scenario.controller.kind != "mfc":
+        report["adaptive_loop_linearised"] = stability.adaptive_loop_analysis(scenario)
+    if run_file is not None:
+        from .analysis.bounds import lyapunov_bounds
+
+        try:
+            report["lyapunov_bounds"] = lyapunov_bounds(read_result(run_file))
+        except (OSError, KeyError) as exc:
+            _fail(f"{run_file}: not a readable fsmrac run file ({exc}). Fix: pass a .h5 written by 'fsmrac run'.")
+        except ValueError as exc:
+            _fail(f"{run_file}: {exc}. Fix: pass a run of an fsmrac scenario.")
+    if json_:
+        typer.echo(json.dumps(_jsonable(report), indent=2))
+    else:
+        _print_tree(report)
+
+
+@app.command()
+def rejection(
+    file: Annotated[Path, typer.Argument(help="Scenario YAML file (its controller is studied).")],
+    set_: SetOption = None,
+    out: Annotated[Optional[Path], typer.Option("--out", help="Directory (default results/rejection/<name>).")] = None,
+    workers: Annotated[Optional[int], typer.Option("--workers", min=1, help="Worker processes (default: all cores).")] = None,
+    no_progress: NoProgress = False,
+) -> None:
+    """Empirical disturbance rejection (section 4.5, Figure 4.11) against the MFC's analytic magnitude."""
+    from .analysis.rejection import AMPLITUDES, FREQUENCIES, plot_rejection, run_rejection, write_table
+    from .errors import OutputError
+
+    scenario = _load(file, set_)
+    directory = out or Path("results") / "rejection" / scenario.name
+    counter = _Counter("rejection", not no_progress)
+    done = []
+    try:
+        rows = run_rejection(scenario, directory, workers=workers,
+                             progress=lambda k, r: (done.append(k), counter(len(done), len(FREQUENCIES) * len(AMPLITUDES))))
+    except OutputError as exc:
+        _fail(str(exc))
+    finally:
+        counter.close()
+    table = write_table(rows, directory / "rejection.csv")
+    figure = plot_rejection(rows, scenario, directory / "fig_4_11.png",
+                            f"disturbance rejection, {scenario.name} ({scenario.controller.kind})")
+    header = ["omega", "ratio_db A=100", "ratio_db A=1", "ratio_db A=0.01", "MFC analytic dB"]
+    body = []
+    for omega in FREQUENCIES:
+        cells = {r["amplitude"]: r for r in rows if r["omega"] == omega}
+        body.append([f"{omega:.4g}"] + [_number(cells[a]["ratio_db"]) if cells[a]["status"] == "ok" else cells[a]["status"]
+                                        for a in AMPLITUDES] + [f"{cells[AMPLITUDES[0]]['mfc_analytic_db']:.4g}"])
+    _metrics_table(f"rejection: {scenario.name} ({scenario.controller.kind})", header, body)
+    typer.echo(f"wrote {table} and {figure}")
+
+
+@app.command()
+def fourier(
+    window: Annotated[float, typer.Option(help="Window t_f (s) on which f(t) = t is approximated.")] = 50.0,
+    out: Annotated[Path, typer.Option("--out", help="Directory for fig_4_2.png and fig_4_3.png.")] = Path("results/fourier"),
+    json_: JsonFlag = False,
+) -> None:
+    """Fourier approximation of f(t) = t on a window: error against N and T / window (Figures 4.2, 4.3)."""
+    from .analysis.fourier import errors, plot_lengths, plot_periods
+    from .errors import OutputError
+    from .storage import check_writable
+
+    if not window > 0:
+        _fail(f"--window: must be > 0, got {window}. Fix: e.g. --window 50")
+    try:
+        check_writable(out)
+    except OutputError as exc:
+        _fail(str(exc))
+    ns, ratios = [1, 2, 5, 10, 20, 50], [1.0, 2.0, 3.0, 4.0, 6.0]
+    table = errors(window, ns, ratios)
+    table["plots"] = [str(plot_periods(window, out / "fig_4_2.png")), str(plot_lengths(window, out / "fig_4_3.png"))]
+    if json_:
+        typer.echo(json.dumps(table, indent=2))
+        return
+    for reading in ("classical", "least_squares"):
+        _metrics_table(f"max |t - F(t)| on [0, {window:g}] s, {reading}", ["T / window", *[f"N={n}" for n in ns]],
+                       [[f"{r:g}", *[f"{v:.3g}" for v in row]] for r, row in zip(ratios, table[reading])])
+    typer.echo("wrote " + " and ".join(table["plots"]))
+
+
 def main() -> None:  # pragma: no cover - entry point
     app()

@@ -1,0 +1,64 @@
+"""MFC disturbance (2.38) and noise (2.46) transfer functions: numbers and Bode plots."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..design.mfc import MfcDesign, design_mfc
+from ..design.transfer import TransferFunction, disturbance_to_roll_angle, noise_to_roll_angle
+
+
+def slope_db_per_decade(tf: TransferFunction, low: float, high: float) -> float:
+    magnitude = tf.magnitude_db([low, high])
+    return float((magnitude[1] - magnitude[0]) / np.log10(high / low))
+
+
+def describe(tf: TransferFunction, below: tuple[float, float], above: tuple[float, float]) -> dict:
+    omega, peak = tf.peak()
+    return {
+        "numerator": tf.num.tolist(),
+        "denominator": tf.den.tolist(),
+        "peak_frequency_rad_s": omega,
+        "peak_magnitude_db": peak,
+        "low_frequency_db": float(tf.magnitude_db([1e-3])[0]),
+        "slope_below_peak_db_per_decade": slope_db_per_decade(tf, *below),
+        "slope_above_peak_db_per_decade": slope_db_per_decade(tf, *above),
+    }
+
+
+def mfc_design_for(scenario) -> MfcDesign:
+    """The MFC of the scenario (its Qz if the controller is MFC, the thesis's otherwise)."""
+    qz = getattr(scenario.controller, "Qz", (0.1, 100.0, 1.0, 1.0, 1000.0, 1.0))
+    return design_mfc(scenario.actuator.omega, scenario.actuator.zeta, scenario.reference.omega,
+                      scenario.reference.zeta, qz)
+
+
+def mfc_frequency_analysis(scenario) -> dict:
+    design = mfc_design_for(scenario)
+    w, z = scenario.actuator.omega, scenario.actuator.zeta
+    disturbance = disturbance_to_roll_angle(design, w, z)
+    noise = noise_to_roll_angle(design, w, z)
+    return {
+        "disturbance_to_roll_angle": describe(disturbance, (1e-3, 1e-2), (30.0, 300.0)),
+        "noise_to_roll_angle": describe(noise, (1e-3, 1e-2), (20.0, 200.0)),
+        "_tf": {"disturbance": disturbance, "noise": noise},
+    }
+
+
+def bode_plot(tf: TransferFunction, path, title: str, peak: tuple[float, float]):
+    from ..plotting import _pyplot, _save
+
+    plt = _pyplot()
+    omega = np.logspace(-2, 3, 600)
+    fig, ax = plt.subplots(figsize=(7, 3.8), layout="constrained")
+    ax.semilogx(omega, tf.magnitude_db(omega), color="black")
+    ax.plot([peak[0]], [peak[1]], "o", color="tab:red")
+    ax.annotate(f"peak {peak[1]:.2f} dB at {peak[0]:.2f} rad/s", peak, textcoords="offset points", xytext=(8, 6),
+                fontsize=8)
+    ax.set_xlabel("frequency (rad/s)")
+    ax.set_ylabel("magnitude (dB)")
+    ax.set_title(title, fontsize=10)
+    ax.grid(alpha=0.3, which="both")
+    _save(fig, path)
+    plt.close(fig)
+    return path
