@@ -475,5 +475,26 @@ def fourier(
     typer.echo("wrote " + " and ".join(table["plots"]))
 
 
+@app.command()
+def reproduce(
+    out: Annotated[Path, typer.Option("--out", help="Report directory.")] = Path("results/reproduction"),
+    quick: Annotated[bool, typer.Option("--quick", help="Reduced grids, no Monte Carlo (CI: under a minute).")] = False,
+    workers: Annotated[Optional[int], typer.Option("--workers", min=1, help="Worker processes (default: all cores).")] = None,
+    no_progress: NoProgress = False,
+) -> None:
+    """Regenerate every thesis experiment into figures and REPRODUCTION.md, with verdicts."""
+    from .errors import OutputError
+    from .reproduce import reproduce as run_reproduction
+
+    log = (lambda message: None) if no_progress else (lambda message: typer.echo(message, err=True))
+    try:
+        path, sections = run_reproduction(out, quick=quick, workers=workers, log=log)
+    except OutputError as exc:
+        _fail(str(exc))
+    rows = [[s.figure, c.verdict, c.text[:90]] for s in sections for c in s.claims]
+    _metrics_table("verdicts", ["figure", "verdict", "claim"], rows)
+    typer.echo(f"wrote {path}")
+
+
 def main() -> None:  # pragma: no cover - entry point
     app()
