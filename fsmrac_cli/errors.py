@@ -27,6 +27,3 @@ class UnknownComponentError(ConfigError, KeyError):
 class OutputError(FsmracError, OSError):
     """An output location that cannot be written (exit code 2)."""
 
-
-class SimulationDiverged(FsmracError, RuntimeError):
-    """Raised only by callers that ask for it; runs normally record divergence."""

@@ -15,7 +15,6 @@ Layout::
 from __future__ import annotations
 
 import json
-import math
 import os
 import platform
 import tempfile
@@ -140,6 +139,3 @@ def read_result(path: Path) -> dict:
             "metrics": {k: float(v) for k, v in f["metrics"].attrs.items()},
         }
 
-
-def finite_or_none(value: float):
-    return None if value is None or (isinstance(value, float) and math.isnan(value)) else value

@@ -39,8 +39,8 @@ def errors(window: float, ns, ratios, points: int = 2001) -> dict:
     return out
 
 
-def plot_periods(window: float, path, n: int = 10, ratios=(1.0, 2.0, 3.0, 4.0)):
-    """Figure 4.2: f(t) = t and its series for several periods T, fixed N."""
+def _plot_family(window: float, path, curves, title: str):
+    """f(t) = t and one series per ``(label, n, period)``, both readings side by side."""
     from ..plotting import _pyplot, _save
 
     plt = _pyplot()
@@ -49,33 +49,22 @@ def plot_periods(window: float, path, n: int = 10, ratios=(1.0, 2.0, 3.0, 4.0)):
     for ax, reading, series in ((axes[0], "classical (4.4)-(4.6)", classical_series),
                                 (axes[1], "least squares on the window", least_squares_series)):
         ax.plot(t, t, color="black", lw=2, label="f(t) = t")
-        for ratio in ratios:
-            ax.plot(t, series(t, n, ratio * window), lw=1, label=f"T = {ratio:g} x window")
-        ax.set_title(f"N = {n}, {reading}", fontsize=9)
+        for label, n, period in curves:
+            ax.plot(t, series(t, n, period), lw=1, label=label)
+        ax.set_title(f"{title}, {reading}", fontsize=9)
         ax.set_xlabel("t (s)")
         ax.grid(alpha=0.3)
         ax.legend(fontsize=7)
     _save(fig, path)
     plt.close(fig)
     return path
+
+
+def plot_periods(window: float, path, n: int = 10, ratios=(1.0, 2.0, 3.0, 4.0)):
+    """Figure 4.2: f(t) = t and its series for several periods T, fixed N."""
+    return _plot_family(window, path, [(f"T = {r:g} x window", n, r * window) for r in ratios], f"N = {n}")
 
 
 def plot_lengths(window: float, path, ratio: float = 4.0, ns=(1, 2, 5, 10, 20)):
     """Figure 4.3: the series for several lengths N, fixed T."""
-    from ..plotting import _pyplot, _save
-
-    plt = _pyplot()
-    t = np.linspace(0.0, window, 1001)
-    fig, axes = plt.subplots(1, 2, figsize=(10, 3.8), layout="constrained")
-    for ax, reading, series in ((axes[0], "classical (4.4)-(4.6)", classical_series),
-                                (axes[1], "least squares on the window", least_squares_series)):
-        ax.plot(t, t, color="black", lw=2, label="f(t) = t")
-        for n in ns:
-            ax.plot(t, series(t, n, ratio * window), lw=1, label=f"N = {n}")
-        ax.set_title(f"T = {ratio:g} x window, {reading}", fontsize=9)
-        ax.set_xlabel("t (s)")
-        ax.grid(alpha=0.3)
-        ax.legend(fontsize=7)
-    _save(fig, path)
-    plt.close(fig)
-    return path
+    return _plot_family(window, path, [(f"N = {n}", n, ratio * window) for n in ns], f"T = {ratio:g} x window")

@@ -28,10 +28,10 @@ RECORD_COLUMNS = (
     "reference_roll_rate", "reference_roll_angle", "aileron_command", "aileron",
     "wing_rock", "gust", "adaptive_input",
 )
-#: Layout of the ``held`` state array: values the controller holds between samples.
+#: Layouts (documentation) of the ``held`` array (values the controller holds between
+#: samples) and of the ``acc`` metric accumulators.
 HELD = ("command", "aileron_command", "adaptive_input", "measured_roll_rate", "measured_roll_angle",
         "noise_integral", "angle_sum")
-#: Layout of the ``acc`` metric accumulators.
 ACC = ("sum_sq_error", "max_abs_error", "sum_sq_aileron", "sum_sq_estimation", "count")
 
 

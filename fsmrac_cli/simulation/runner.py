@@ -71,7 +71,7 @@ def simulate(scenario, progress: Optional[Callable[[float], None]] = None,
     prepared
         Reuse components already built by :func:`prepare`.
     """
-    from .kernel import RECORD_COLUMNS, run_chunk
+    from .kernel import ACC, HELD, RECORD_COLUMNS, run_chunk
 
     prep = prepared or prepare(scenario)
     law, dist = prep.law, prep.disturbance
@@ -88,11 +88,11 @@ def simulate(scenario, progress: Optional[Callable[[float], None]] = None,
     x[:2] = prep.plant.initial_state
     ref_a, ref_b, k_ref = padded_reference(law)
     z = np.zeros(REFERENCE_SIZE)
-    held = np.zeros(7)
+    held = np.zeros(len(HELD))
     beta = np.zeros(nb)
     adaptive = np.zeros(nb + 4 * law.n_harmonics)  # [W | cos | sin | rotation work]
     W = adaptive[:nb]
-    acc = np.zeros(5)
+    acc = np.zeros(len(ACC))
     leak_a, leak_c = (law.leak_a, law.leak_c) if law.adaptive else (1.0, 0.0)
     table = np.ascontiguousarray(dist.table, dtype=float)
     draw_noise = prep.noise.stream()

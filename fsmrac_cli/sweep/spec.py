@@ -18,7 +18,6 @@ On the command line the same axes are ``--grid KEY=V1,V2,...``.
 from __future__ import annotations
 
 import itertools
-import math
 import re
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -259,6 +258,3 @@ def load_sweep(path: Path, grid: Optional[list[str]] = None, seeds: Optional[str
     spec = SweepSpec(name, base, list(by_key.values()), seed_values, fixed, Path(out) if out else default_out, path)
     return spec.resolve()
 
-
-def finite(value) -> bool:
-    return isinstance(value, (int, float)) and math.isfinite(value)
