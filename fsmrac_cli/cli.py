@@ -279,6 +279,17 @@ def sweep(
             for r in outcome.rows]
         if len(rows) <= 60:
             _metrics_table(f"sweep {spec.name}", header, rows)
+        else:  # one row per grid point, aggregated over its seeds
+            points: dict = {}
+            for r in outcome.rows:
+                points.setdefault(tuple(str(r.get(k, "")) for k in axis_keys), []).append(r)
+            body = []
+            for point, group in points.items():
+                ok = [r["rms_error_deg"] for r in group if r["status"] == "ok"]
+                body.append([*point, str(len(group)), str(len(ok)), str(len(group) - len(ok)),
+                             _number(sum(ok) / len(ok)) if ok else "n/a", _number(max(ok)) if ok else "n/a"])
+            _metrics_table(f"sweep {spec.name} (per point, over seeds)",
+                           [*axis_keys, "runs", "ok", "diverged/failed", "mean rms_error_deg", "max rms_error_deg"], body)
         typer.echo(f"{len(outcome.rows)} runs: {outcome.ran} run now, {outcome.skipped} already complete; "
                    f"{outcome.count('ok')} ok, {outcome.count('diverged')} diverged, {failed} failed")
         typer.echo(f"wrote {spec.out / 'summary.csv'}, {spec.out / 'summary.h5'}"
