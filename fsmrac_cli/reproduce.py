@@ -149,7 +149,9 @@ class Reproduction:
         self.out, self.quick, self.workers, self.log = out, quick, workers, log
         self.data = out / "data"
         self.sections: list[Section] = []
-        self.configs = ROOT / "configs"
+        # the shipped scenarios: ./configs when run from a checkout, else beside the package (editable install)
+        local = Path("configs")
+        self.configs = local if (local / "challenge.yaml").exists() else ROOT / "configs"
 
     # -- running ------------------------------------------------------------
     def single_runs(self) -> dict[str, dict]:
