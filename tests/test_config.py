@@ -10,11 +10,11 @@ from fsmrac_cli.simulation import simulate
 
 from conftest import CONFIGS
 
-SHIPPED = sorted(CONFIGS.glob("*.yaml"))
+SHIPPED = sorted(CONFIGS.glob("*.yaml")) + sorted((CONFIGS / "ci").glob("*.yaml"))
 
 
 def test_there_is_one_file_per_thesis_scenario():
-    names = {p.stem for p in SHIPPED}
+    names = {p.stem for p in SHIPPED if p.parent == CONFIGS}
     assert {"challenge", "mfc_clean_step", "mfc_wingrock_step", "mfc_wingrock_noise_step",
             "mfc_wingrock_noise_sine", "mfc_challenge_step", "mfc_challenge_sine", "mrac_challenge_step",
             "mrac_challenge_sine", "mrac_wingrock_noise_step", "fsmrac_challenge_step",
@@ -24,9 +24,9 @@ def test_there_is_one_file_per_thesis_scenario():
 @pytest.mark.parametrize("path", SHIPPED, ids=[p.stem for p in SHIPPED])
 def test_every_shipped_config_validates_and_runs_briefly(path):
     scenario = load_scenario(path, ["duration=0.5", "output.plots=false"])
-    assert scenario.name == path.stem
+    assert scenario.name == (path.stem if path.parent == CONFIGS else f"ci_{path.stem}")
     result = simulate(scenario)
-    expected = "diverged" if path.stem.endswith("as_written") else "ok"
+    expected = "diverged" if path.stem.endswith(("as_written", "diverges")) else "ok"
     assert result.status in ("ok", expected)
     assert result.signals["time"].size > 1
 

@@ -96,6 +96,10 @@ def _map(rows, ax_x, ax_y, others, out_dir, metric) -> Path:
     xs = sorted({float(v) for v in ax_x.values})
     ys = sorted({float(v) for v in ax_y.values})
     image = None
+    ok = [r[metric] for r in rows if r["status"] == "ok" and r[metric] > 0]
+    low, high = (np.log10(min(ok)), np.log10(max(ok))) if ok else (0.0, 1.0)
+    if high - low < 1e-9:
+        low, high = low - 0.5, high + 0.5
     for panel, label in zip(axes[0], labels):
         grid = np.full((len(ys), len(xs)), np.nan)
         broken = np.zeros_like(grid, dtype=bool)
@@ -111,7 +115,7 @@ def _map(rows, ax_x, ax_y, others, out_dir, metric) -> Path:
         for (i, j), values in cells.items():
             grid[i, j] = np.mean(values)
         with np.errstate(divide="ignore"):
-            image = panel.imshow(np.log10(grid), origin="lower", aspect="auto", cmap="viridis")
+            image = panel.imshow(np.log10(grid), origin="lower", aspect="auto", cmap="viridis", vmin=low, vmax=high)
         for i in range(len(ys)):
             for j in range(len(xs)):
                 text = "diverged" if broken[i, j] else (f"{grid[i, j]:.3g}" if np.isfinite(grid[i, j]) else "")
