@@ -33,3 +33,14 @@ def test_kernel_matches_python_control_closed_loop():
     result = simulate(scenario)
     _, roll_angle = peers.python_control_loop(prepare(scenario))
     np.testing.assert_allclose(result.signals["roll_angle"], roll_angle, rtol=0, atol=1e-12)
+
+
+def test_sinusoidal_disturbance_by_rotation_matches_exact_sine():
+    """The kernel rotates the sine phasor per half step; the peer calls sin()."""
+    scenario = make(duration=1.0, disturbance={"kind": "sine", "amplitude": 0.5, "omega": 30.0, "phase_deg": 20.0},
+                    controller=CONTROLLERS["mfc"], output={"decimate": 1})
+    result = simulate(scenario)
+    exact = prepare(scenario).disturbance.evaluate(result.signals["time"])
+    np.testing.assert_allclose(result.signals["gust"], exact, rtol=0, atol=5e-13)  # 8192 rotations between re-anchorings
+    _, roll_angle = peers.numpy_loop(prepare(scenario))
+    np.testing.assert_allclose(result.signals["roll_angle"], roll_angle, rtol=0, atol=1e-12)

@@ -2,7 +2,7 @@
 
 Plant + actuator ``[p, phi, u, u']`` by classic RK4 at ``h`` with the controller
 output held (ZOH); the external disturbance is evaluated at the RK4 stage times
-(linear interpolation of its table, plus the exact sinusoid). The controller
+(linear interpolation of its table, plus the sinusoid by rotation). The controller
 runs every ``m`` plant steps (see :mod:`fsmrac_cli.controllers.base` for the
 law and its discretisation). The Fourier harmonics come from one rotation per
 sample and complex multiplication, re-anchored exactly every
@@ -42,21 +42,20 @@ def wing_rock(p, phi, wr):
 
 
 @njit(cache=True, inline="always")
-def external(t, table, inv_step, sin_amp, sin_omega, sin_phase):
-    """delta_ex(t): table interpolated linearly plus the exact sinusoid.
+def table_value(t, table, inv_step):
+    """The tabulated part of delta_ex(t), linearly interpolated.
 
     Written with early returns: this shape compiles to branch-light code and is
     ~30 % faster in the kernel than the nested-if form.
     """
-    value = 0.0 if sin_amp == 0.0 else sin_amp * math.sin(sin_omega * t + sin_phase)
     n = table.shape[0]
     if n == 0:
-        return value
+        return 0.0
     x = t * inv_step
     i = int(x)
     if i >= n - 1:
-        return value + table[n - 1]
-    return value + table[i] + (x - i) * (table[i + 1] - table[i])
+        return table[n - 1]
+    return table[i] + (x - i) * (table[i + 1] - table[i])
 
 
 FASTMATH = {"contract", "arcp", "nsz", "reassoc", "afn"}  # never nnan/ninf: divergence checks need NaN
@@ -131,7 +130,8 @@ def run_chunk(
     are zero-padded (:func:`fsmrac_cli.simulation.runner.padded_reference`).
     Harmonic ``q`` of the Fourier basis is advanced by its own rotation
     ``(cos q w0 dt, sin q w0 dt)`` each sample, re-anchored exactly every
-    ``RESYNC_SAMPLES`` samples: no trigonometric call per step.
+    ``RESYNC_SAMPLES`` samples; a sinusoidal disturbance likewise by a rotation
+    per half step: no trigonometric call per step.
     """
     dt = m * h
     w2 = omega_c * omega_c
@@ -159,7 +159,14 @@ def run_chunk(
     record_count = (decimate - n_begin % decimate) % decimate
     row = record_begin
     diverged = -1
-    d_t = external(n_begin * h, table, inv_step, sin_amp, sin_omega, sin_phase)
+    # the sinusoidal part sin(w t + phase) advances by a rotation of w h / 2 per half
+    # step, re-anchored exactly every RESYNC_SAMPLES steps
+    has_sine = sin_amp != 0.0
+    half_cos = math.cos(0.5 * sin_omega * h)
+    half_sin = math.sin(0.5 * sin_omega * h)
+    sine_s = math.sin(sin_omega * (n_begin * h) + sin_phase)
+    sine_c = math.cos(sin_omega * (n_begin * h) + sin_phase)
+    d_t = table_value(n_begin * h, table, inv_step) + sin_amp * sine_s
 
     for n in range(n_begin, n_end):
         if sample_count == 0:
@@ -240,8 +247,17 @@ def run_chunk(
 
         if n == n_final:
             break
-        d_half = external((n + 0.5) * h, table, inv_step, sin_amp, sin_omega, sin_phase)
-        d_next = external((n + 1) * h, table, inv_step, sin_amp, sin_omega, sin_phase)
+        d_half = table_value((n + 0.5) * h, table, inv_step)
+        d_next = table_value((n + 1) * h, table, inv_step)
+        if has_sine:
+            sine_s, sine_c = sine_s * half_cos + sine_c * half_sin, sine_c * half_cos - sine_s * half_sin
+            d_half += sin_amp * sine_s
+            if (n + 1) % RESYNC_SAMPLES == 0:
+                angle = sin_omega * ((n + 1) * h) + sin_phase
+                sine_s, sine_c = math.sin(angle), math.cos(angle)
+            else:
+                sine_s, sine_c = sine_s * half_cos + sine_c * half_sin, sine_c * half_cos - sine_s * half_sin
+            d_next += sin_amp * sine_s
         p, phi, u, du = rk4(p, phi, u, du, uc, d_wr, d_t, d_half, d_next, h, wr, w2, two_zw)
         d_t = d_next
         z0 = ref_B[0] * r
