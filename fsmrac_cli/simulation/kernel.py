@@ -124,7 +124,8 @@ def run_chunk(
     At each instant: sample the controller if due, accumulate metrics, record
     every ``decimate``-th instant, then (unless ``n == n_final``) take one RK4
     step. ``x, z, held, adaptive`` (weights W, then the harmonics' cos and
-    sin, then two work rows) and ``acc`` carry the state between calls. Returns ``(instant divergence was detected or -1, next record row)``.
+    sin, then two work rows) and ``acc`` carry the state between calls.
+    Returns ``(instant divergence was detected or -1, next record row)``.
 
     ``z`` (reference model + its angle integral) has 5 entries; smaller models
     are zero-padded (:func:`fsmrac_cli.simulation.runner.padded_reference`).
