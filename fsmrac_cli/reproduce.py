@@ -428,7 +428,17 @@ class Reproduction:
                           _f(cells[amplitudes[0]]["difference_db"], 3)])
         spread = max(max(r["ratio_db"] for r in rows if r["omega"] == w) - min(r["ratio_db"] for r in rows if r["omega"] == w)
                      for w in frequencies)
-        better = [r["omega"] for r in rows if r["amplitude"] == amplitudes[0] and r["difference_db"] < 0]
+        first = [r for r in rows if r["amplitude"] == amplitudes[0]]
+        bands, current = [], []
+        for r in first:  # contiguous runs of frequencies where FS-MRAC is below the MFC
+            if r["difference_db"] < 0:
+                current.append(r["omega"])
+            elif current:
+                bands.append(current)
+                current = []
+        if current:
+            bands.append(current)
+        band_text = ", ".join(f"{b[0]:.2g}-{b[-1]:.2g} rad/s" if len(b) > 1 else f"{b[0]:.2g} rad/s" for b in bands)
         best = min((r for r in rows if r["amplitude"] == amplitudes[0]), key=lambda r: r["difference_db"])
         worst = max((r for r in rows if r["amplitude"] == amplitudes[0]), key=lambda r: r["difference_db"])
         self.sections.append(Section(
@@ -437,8 +447,8 @@ class Reproduction:
                    f"largest spread across amplitudes {spread:.1e} dB. With wing rock off this is exact, not empirical: the "
                    "FS-MRAC loop is linear time-varying (beta depends on t only)."),
              Claim("FS-MRAC rejects disturbances better than the MFC over part of the range.", HOLDS,
-                   f"better from {min(better):.2g} to {max(better):.2g} rad/s (by up to {-best['difference_db']:.1f} dB at "
-                   f"{best['omega']:.2g} rad/s), but worse below by up to {worst['difference_db']:.0f} dB at "
+                   f"better (of the frequencies tried) at {band_text}, by up to {-best['difference_db']:.1f} dB at "
+                   f"{best['omega']:.2g} rad/s; worse elsewhere, by up to {worst['difference_db']:.0f} dB at "
                    f"{worst['omega']:.2g} rad/s, where the MFC's integral action wins.")]))
 
     def _gusts(self):
