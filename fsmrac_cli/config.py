@@ -310,15 +310,25 @@ def _fix(error: dict, model: Optional[type], field: str) -> str:
     return "see README, Scenario files"
 
 
+def _owner(model: Optional[type], loc: tuple) -> Optional[type]:
+    """The section model that holds the last key of ``loc`` (through Optional[...])."""
+    import typing
+
+    for part in loc[:-1]:
+        field = getattr(model, "model_fields", {}).get(part)
+        if field is None:
+            return model
+        candidates = [field.annotation, *typing.get_args(field.annotation)]
+        model = next((c for c in candidates if isinstance(c, type) and issubclass(c, BaseModel)), model)
+    return model
+
+
 def _messages(errors: list, source: Path, prefix: tuple, model: Optional[type]) -> list[str]:
     out = []
     for error in errors:
         loc = prefix + tuple(error["loc"])
         field = _dotted(loc)
-        owner = model
-        if owner is not None and len(error["loc"]) > 1 and error["type"] == "extra_forbidden":
-            inner = owner.model_fields.get(error["loc"][0])
-            owner = inner.annotation if inner is not None and isinstance(inner.annotation, type) else owner
+        owner = _owner(model, error["loc"]) if error["type"] == "extra_forbidden" else model
         message = error["msg"]
         if error["type"] == "value_error":
             message = message.removeprefix("Value error, ")

@@ -155,3 +155,11 @@ def test_registry_register_and_unregister_round_trip():
     finally:
         COMMANDS.unregister("hold")
     assert "hold" not in COMMANDS.names()
+
+
+def test_unknown_nested_key_lists_the_keys_of_its_own_section(tmp_path):
+    message = _error(tmp_path, "name: x\ncontroller: {kind: mfc}\nexpect: {rms_error_deg: {maxx: 2}}\n")
+    assert message == (
+        f"{tmp_path / 'bad.yaml'}: expect.rms_error_deg.maxx: extra inputs are not permitted, got 2. "
+        "Fix: remove it or correct the spelling; allowed keys here: max, min."
+    )
