@@ -123,13 +123,22 @@ def _execute_dask(jobs, source, scheduler, on_row) -> dict[str, dict]:
     try:
         from distributed import Client, as_completed as dask_completed
     except ImportError:
-        from ..errors import ConfigError
+        from ..errors import ConfigError  # noqa: F811
 
         raise ConfigError(
             f"--scheduler {scheduler}: dask.distributed is not installed. Fix: pip install 'fsmrac[dask]'."
         ) from None
+    from ..errors import ConfigError
+
     rows: dict[str, dict] = {}
-    with Client(scheduler, timeout="20s") as client:
+    try:
+        client = Client(scheduler, timeout="20s")
+    except (OSError, TimeoutError, ValueError) as exc:
+        raise ConfigError(
+            f"--scheduler {scheduler}: cannot connect to a Dask scheduler there ({exc}). "
+            "Fix: start one (dask scheduler; dask worker ADDRESS) or check the address, tcp://HOST:PORT."
+        ) from None
+    with client:
         client.run(warm_kernel)
         keys = [key for key, _, _ in jobs]
         futures = client.map(run_one, [d for _, d, _ in jobs], [p for _, _, p in jobs], [source] * len(jobs),
