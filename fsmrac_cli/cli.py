@@ -19,6 +19,22 @@ import typer
 app = typer.Typer(add_completion=False, no_args_is_help=True, rich_markup_mode=None,
                   help="Fourier-series MRAC experiment tool: scenarios, simulation, traces, plots.")
 
+def _version(value: bool) -> None:
+    if value:
+        from . import __version__
+
+        typer.echo(f"fsmrac {__version__}")
+        raise typer.Exit(0)
+
+
+@app.callback()
+def _main(
+    version: Annotated[bool, typer.Option("--version", callback=_version, is_eager=True,
+                                          help="Print the version and exit.")] = False,
+) -> None:
+    """Fourier-series MRAC experiment tool: scenarios, simulation, traces, plots."""
+
+
 SetOption = Annotated[Optional[List[str]], typer.Option("--set", help="Override a scenario key: KEY=VALUE (YAML value), repeatable.")]
 NoProgress = Annotated[bool, typer.Option("--no-progress", help="Never show a progress bar.")]
 JsonFlag = Annotated[bool, typer.Option("--json", help="Print a JSON object instead of a table.")]

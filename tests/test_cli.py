@@ -116,8 +116,11 @@ def test_compare(tmp_path):
 def test_help_lists_commands():
     result = invoke("--help")
     assert result.exit_code == 0
-    for command in ("run", "validate", "design", "compare"):
+    for command in ("run", "validate", "design", "compare", "sweep", "batch", "analyze", "rejection", "fourier",
+                    "reproduce"):
         assert command in result.stdout
+    version = invoke("--version")
+    assert version.exit_code == 0 and version.stdout.strip() == "fsmrac 0.1.0"
 
 
 def test_progress_bar_only_on_a_terminal_and_after_a_second(monkeypatch):
