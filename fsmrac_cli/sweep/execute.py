@@ -28,6 +28,15 @@ def warm_kernel() -> None:
                                  "disturbance": {"kind": "filtered_gust"}}))
 
 
+def _worker_init() -> None:
+    """Pool workers leave Ctrl-C to the parent (which cancels what has not started
+    and lets running runs finish their atomic writes), then load the kernel."""
+    import signal
+
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    warm_kernel()
+
+
 def run_one(scenario_dict: dict, path: str, source: str) -> dict:
     """Worker task: validate, simulate, write ``path``; never raises."""
     from ..config import scenario_from_dict
@@ -95,7 +104,7 @@ def execute(jobs: list[tuple[str, dict, str]], source: str, workers: Optional[in
 
     paths = {key: path for key, _, path in jobs}
     context = multiprocessing.get_context("fork" if "fork" in multiprocessing.get_all_start_methods() else "spawn")
-    pool = ProcessPoolExecutor(max_workers=min(workers, len(jobs)), mp_context=context, initializer=warm_kernel)
+    pool = ProcessPoolExecutor(max_workers=min(workers, len(jobs)), mp_context=context, initializer=_worker_init)
     try:
         futures = {pool.submit(run_one, data, path, source): key for key, data, path in jobs}
         for future in as_completed(futures):
