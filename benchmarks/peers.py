@@ -16,12 +16,10 @@ They take a :class:`fsmrac_cli.simulation.Prepared` scenario and return
 
 from __future__ import annotations
 
-import math
 
 import numpy as np
 
-from fsmrac_cli.controllers.base import BASIS_FOURIER, BASIS_STATE
-from fsmrac_cli.seeding import generator
+from fsmrac_cli.controllers.base import BASIS_STATE
 from fsmrac_cli.simulation.runner import CHUNK_SAMPLES, padded_reference
 
 

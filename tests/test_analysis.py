@@ -7,7 +7,7 @@ import pytest
 from typer.testing import CliRunner
 
 from fsmrac_cli.analysis import fourier, stability
-from fsmrac_cli.analysis.frequency import mfc_design_for, mfc_frequency_analysis
+from fsmrac_cli.analysis.frequency import mfc_design_for
 from fsmrac_cli.analysis.rejection import fitted_amplitude, run_rejection
 from fsmrac_cli.cli import app
 from fsmrac_cli.config import load_scenario
