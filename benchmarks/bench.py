@@ -80,11 +80,10 @@ print(scenario.n_steps, statistics.median(r.kernel_seconds for r in runs), min(r
 def kernel_rows(repeats: int):
     """Each scenario in its own fresh process, as a `fsmrac run` would be.
 
-    On this machine the FS-MRAC kernel time is bimodal: the same run takes
-    21-23 ms or 42-48 ms, switching over seconds within one process. It is not
-    the CPU it runs on (both give 21 ms pinned), nor page faults on the output
-    arrays (8 MiB fault in under 2 ms), nor the alignment of the weight buffer;
-    the MRAC and MFC loops barely show it. Hence median and best both.
+    The runner touches the output arrays before calling the kernel: on this VM
+    the first write to freshly mapped memory sometimes costs ~2 ms per MiB (host
+    page faults), and inside the kernel that made its timing bimodal (21 or
+    45 ms for the same FS-MRAC run, whose 13 MiB of output dominate).
     """
     rows = []
     for label, path in (("FS-MRAC (N = 10)", FSMRAC), ("MRAC", MRAC), ("MFC", MFC)):
@@ -267,9 +266,8 @@ def main() -> None:
                   f"{seconds * 1e3:.1f} | {steps / seconds / 1e6:.2f} M | | max abs(delta roll angle) {delta:.1e} rad |"]
     lines += ["", "Kernel columns: time inside the compiled calls; the last column adds drawing the "
               "command and noise per chunk in NumPy (the noise alone is 500,000 Gaussian draws). "
-              "The FS-MRAC kernel time on this virtual machine is bimodal (the same run measures 21-23 ms or "
-              "42-48 ms, switching over seconds within one process; see kernel_rows in bench.py), so the median "
-              f"and the best of {repeats} runs are both shown."]
+              "The kernel time excludes the first touch of the output arrays (done just before the call; on "
+              "this VM it sometimes costs ~2 ms per MiB), which the last column includes."]
     print("\n".join(lines[-8:]), flush=True)
 
     fs_rate = kernel[0][3]
