@@ -96,25 +96,39 @@ def plot_result(result, directory: Path, stem: str) -> list[Path]:
     return paths
 
 
-def compare_runs(runs: Sequence[dict], labels: Sequence[str], out: Path, title: str = "") -> Path:
+def compare_runs(runs: Sequence[dict], labels: Sequence[str], out: Path, title: str = "", zoom=None) -> Path:
     """Overlay roll angles of several runs (thesis Figures 4.6, 4.8): command,
-    reference of the first run, one labelled line per run."""
+    reference of the first run, one labelled line per run. ``zoom =
+    ((t0, t1), (y0, y1))`` (s, deg) adds a second panel at full resolution."""
     plt = _pyplot()
-    fig, ax = plt.subplots(figsize=(9, 4.2), layout="constrained")
-    first = _thin(runs[0]["signals"])[0]
-    ax.plot(first["time"], first["command"] * DEG, color=COLORS["command"], lw=1, label="command")
-    ax.plot(first["time"], first["reference_roll_angle"] * DEG, color=COLORS["reference"], lw=1.8, label="reference model")
-    for i, (run, label) in enumerate(zip(runs, labels)):
-        sig = _thin(run["signals"])[0]
-        status = run["attrs"].get("status", "ok")
-        suffix = "" if status == "ok" else f" (diverged at {run['attrs'].get('diverged_at'):.2f} s)"
-        ax.plot(sig["time"], sig["roll_angle"] * DEG, color=COLORS["runs"][i % len(COLORS["runs"])], lw=1,
-                label=label + suffix)
-    ax.set_xlabel("time (s)")
-    ax.set_ylabel("roll angle (deg)")
-    ax.set_title(title or "comparison", fontsize=10)
-    ax.grid(alpha=0.3)
-    ax.legend(loc="best", fontsize=8)
+    fig, axes = plt.subplots(1, 2 if zoom else 1, figsize=(13 if zoom else 9, 4.2), layout="constrained",
+                             squeeze=False)
+    for k, ax in enumerate(axes[0]):
+        first = runs[0]["signals"] if k else _thin(runs[0]["signals"])[0]
+        ax.plot(first["time"], first["command"] * DEG, color=COLORS["command"], lw=1, label="command")
+        ax.plot(first["time"], first["reference_roll_angle"] * DEG, color=COLORS["reference"], lw=1.8,
+                label="reference model")
+        for i, (run, label) in enumerate(zip(runs, labels)):
+            sig = run["signals"] if k else _thin(run["signals"])[0]
+            status = run["attrs"].get("status", "ok")
+            suffix = "" if status == "ok" else f" (diverged at {float(run['attrs'].get('diverged_at')):.2f} s)"
+            ax.plot(sig["time"], sig["roll_angle"] * DEG, color=COLORS["runs"][i % len(COLORS["runs"])], lw=1,
+                    label=label + suffix)
+        ax.set_xlabel("time (s)")
+        ax.set_ylabel("roll angle (deg)")
+        ax.grid(alpha=0.3)
+        if k:
+            ax.set_xlim(*zoom[0])
+            ax.set_ylim(*zoom[1])
+            ax.set_title("zoom", fontsize=9)
+        else:
+            ax.set_title(title or "comparison", fontsize=10)
+            ax.legend(loc="best", fontsize=8)
+            kept = [r["signals"] for r in runs if r["attrs"].get("status", "ok") == "ok"] or [runs[0]["signals"]]
+            values = np.concatenate([np.r_[sig["roll_angle"], sig["command"]] * DEG for sig in kept])
+            low, high = float(values.min()), float(values.max())
+            margin = 0.15 * (high - low or 1.0)
+            ax.set_ylim(low - margin, high + margin)  # a diverged run must not flatten the others
     _save(fig, out)
     plt.close(fig)
     return out

@@ -19,7 +19,7 @@ from typing import Callable, Optional
 import numpy as np
 
 from .config import load_scenario
-from .plotting import DEG, _pyplot, _save, _thin
+from .plotting import DEG, _pyplot, _save, _thin, compare_runs
 from .storage import check_writable, read_result
 
 HOLDS, FAILS, UNSURE = "holds", "does not hold", "cannot tell"
@@ -68,33 +68,8 @@ def _metrics_table(rows: dict[str, dict], names) -> list[list[str]]:
 
 
 def _overlay(runs: list[tuple[str, dict]], path: Path, title: str, zoom=None) -> Path:
-    """Command, reference model of the first run, one roll-angle line per run."""
-    plt = _pyplot()
-    fig, axes = plt.subplots(1, 2 if zoom else 1, figsize=(13 if zoom else 9, 4.2), layout="constrained", squeeze=False)
-    for k, ax in enumerate(axes[0]):
-        first = _thin(runs[0][1]["signals"])[0]
-        ax.plot(first["time"], first["command"] * DEG, color="black", lw=1, label="command")
-        ax.plot(first["time"], first["reference_roll_angle"] * DEG, color="tab:blue", lw=1.8, label="reference model")
-        for i, (label, run) in enumerate(runs):
-            sig = run["signals"] if k else _thin(run["signals"])[0]
-            status = run["attrs"].get("status")
-            suffix = "" if status == "ok" else f" (diverged at {float(run['attrs']['diverged_at']):.2f} s)"
-            ax.plot(sig["time"], sig["roll_angle"] * DEG, color=["tab:green", "tab:red", "tab:brown", "tab:purple",
-                                                                  "tab:cyan", "tab:orange"][i % 6], lw=1, label=label + suffix)
-        ax.set_xlabel("time (s)")
-        ax.set_ylabel("roll angle (deg)")
-        ax.grid(alpha=0.3)
-        if k:
-            ax.set_xlim(*zoom[0])
-            ax.set_ylim(*zoom[1])
-            ax.set_title("zoom", fontsize=9)
-        else:
-            ax.set_title(title, fontsize=10)
-            ax.set_ylim(-8, 8)
-            ax.legend(fontsize=7, loc="lower left")
-    _save(fig, path)
-    plt.close(fig)
-    return path
+    """``(label, run)`` pairs through :func:`fsmrac_cli.plotting.compare_runs`."""
+    return compare_runs([run for _, run in runs], [label for label, _ in runs], path, title, zoom=zoom)
 
 
 def _reference_step(path: Path, scenario) -> dict:

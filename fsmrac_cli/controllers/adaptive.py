@@ -48,7 +48,6 @@ def adaptive_law(config: AdaptiveConfig, context: DesignContext, basis: int, lab
         k_cmd=float(kr[1]),  # Kr H: the thesis's "0.26 r" in (3.21) is a typo for 0.16
         basis=basis,
         basis_labels=tuple(labels),
-        gamma=config.gamma,
         leak_a=leak_a,
         leak_c=leak_c,
         pb=pb,

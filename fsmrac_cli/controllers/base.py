@@ -59,7 +59,6 @@ class ControllerLaw:
     k_cmd: float
     basis: int = BASIS_NONE
     basis_labels: tuple[str, ...] = ()
-    gamma: float = 0.0
     leak_a: float = 1.0
     leak_c: float = 0.0
     pb: np.ndarray = field(default_factory=lambda: np.zeros(2))
