@@ -19,6 +19,18 @@ import typer
 app = typer.Typer(add_completion=False, no_args_is_help=True, rich_markup_mode=None,
                   help="Fourier-series MRAC experiment tool: scenarios, simulation, traces, plots.")
 
+def _plain_argument_type(display_type):
+    """Arguments with a metavar (``FILE``) are shown as that, not ``FILE <list[Path]>``."""
+
+    def display(self, ctx):
+        return "" if self.metavar else display_type(self, ctx)
+
+    return display
+
+
+typer.core.TyperArgument.display_type = _plain_argument_type(typer.core.TyperArgument.display_type)
+
+
 def _version(value: bool) -> None:
     if value:
         from . import __version__
@@ -35,7 +47,7 @@ def _main(
     """Fourier-series MRAC experiment tool: scenarios, simulation, traces, plots."""
 
 
-SetOption = Annotated[Optional[List[str]], typer.Option("--set", help="Override a scenario key: KEY=VALUE (YAML value), repeatable.")]
+SetOption = Annotated[Optional[List[str]], typer.Option("--set", metavar="KEY=VALUE", help="Override a scenario key: KEY=VALUE (YAML value), repeatable.")]
 NoProgress = Annotated[bool, typer.Option("--no-progress", help="Never show a progress bar.")]
 JsonFlag = Annotated[bool, typer.Option("--json", help="Print a JSON object instead of a table.")]
 
@@ -83,15 +95,20 @@ class _Progress:
             self.bar.stop()
 
 
+def plural(count: int, noun: str) -> str:
+    """``plural(1, "plot")`` -> ``"1 plot"``, ``plural(3, "plot")`` -> ``"3 plots"``."""
+    return f"{count} {noun}" if count == 1 else f"{count} {noun}s"
+
+
 def _number(value: float) -> str:
     return "n/a" if value is None or (isinstance(value, float) and math.isnan(value)) else f"{value:.6g}"
 
 
 @app.command()
 def run(
-    file: Annotated[Path, typer.Argument(help="Scenario YAML file.")],
+    file: Annotated[Path, typer.Argument(metavar="FILE", help="Scenario YAML file.")],
     set_: SetOption = None,
-    out: Annotated[Optional[Path], typer.Option("--out", help="Output directory (default output.dir).")] = None,
+    out: Annotated[Optional[Path], typer.Option("--out", metavar="DIR", help="Output directory (default output.dir).")] = None,
     json_: JsonFlag = False,
     no_plots: Annotated[bool, typer.Option("--no-plots", help="Do not write PNG plots.")] = False,
     no_progress: NoProgress = False,
@@ -130,7 +147,7 @@ def run(
             table.add_row(key, _number(value))
         console = Console()
         console.print(table)
-        console.print(f"wrote {output.file}" + (f" and {len(output.plots)} plots" if output.plots else ""))
+        console.print(f"wrote {output.file}" + (f" and {plural(len(output.plots), 'plot')}" if output.plots else ""))
         if not result.ok:
             console.print(f"[bold red]diverged[/] at t = {result.diverged_at:.4f} s: "
                           "the file is marked status=diverged; its metrics cover the run up to then")
@@ -138,7 +155,7 @@ def run(
 
 
 @app.command()
-def validate(files: Annotated[List[Path], typer.Argument(help="Scenario YAML files.")]) -> None:
+def validate(files: Annotated[List[Path], typer.Argument(metavar="FILE", help="Scenario YAML files.")]) -> None:
     """Check scenario files without running them."""
     from .config import load_scenario
     from .errors import ConfigError
@@ -157,7 +174,7 @@ def validate(files: Annotated[List[Path], typer.Argument(help="Scenario YAML fil
 
 @app.command()
 def design(
-    file: Annotated[Path, typer.Argument(help="Scenario YAML file.")],
+    file: Annotated[Path, typer.Argument(metavar="FILE", help="Scenario YAML file.")],
     set_: SetOption = None,
     json_: JsonFlag = False,
 ) -> None:
@@ -180,9 +197,9 @@ def design(
 
 @app.command()
 def compare(
-    files: Annotated[List[Path], typer.Argument(help="Run files (.h5) to overlay.")],
-    out: Annotated[Path, typer.Option("--out", help="PNG to write.")] = Path("results/compare.png"),
-    title: Annotated[str, typer.Option(help="Figure title.")] = "",
+    files: Annotated[List[Path], typer.Argument(metavar="FILE", help="Run files (.h5) to overlay.")],
+    out: Annotated[Path, typer.Option("--out", metavar="FILE", help="PNG to write.")] = Path("results/compare.png"),
+    title: Annotated[str, typer.Option(metavar="TEXT", help="Figure title.")] = "",
 ) -> None:
     """Overlay the roll angle of several runs (thesis Figures 4.6 and 4.8)."""
     from .plotting import compare_runs
@@ -246,13 +263,13 @@ def _metrics_table(title: str, header: list[str], rows: list[list[str]]):
 
 @app.command()
 def sweep(
-    file: Annotated[Path, typer.Argument(help="Sweep file (base: + grid: + seeds:) or a scenario file.")],
-    grid: Annotated[Optional[List[str]], typer.Option("--grid", help="Axis KEY=V1,V2,... or KEY=logspace(a,b,n); repeatable.")] = None,
-    seeds: Annotated[Optional[str], typer.Option("--seeds", help="Replicate every point over gust/noise seeds: 0:32, [1,2] or a count.")] = None,
+    file: Annotated[Path, typer.Argument(metavar="FILE", help="Sweep file (base: + grid: + seeds:) or a scenario file.")],
+    grid: Annotated[Optional[List[str]], typer.Option("--grid", metavar="KEY=VALUES", help="Axis KEY=V1,V2,... or KEY=logspace(a,b,n); repeatable.")] = None,
+    seeds: Annotated[Optional[str], typer.Option("--seeds", metavar="SEEDS", help="Replicate every point over gust/noise seeds: 0:32, [1,2] or a count.")] = None,
     set_: SetOption = None,
-    workers: Annotated[Optional[int], typer.Option("--workers", min=1, help="Local worker processes (default: all cores).")] = None,
-    scheduler: Annotated[Optional[str], typer.Option("--scheduler", help="Dask scheduler address tcp://HOST:PORT.")] = None,
-    out: Annotated[Optional[Path], typer.Option("--out", help="Sweep directory (default results/sweeps/<name>).")] = None,
+    workers: Annotated[Optional[int], typer.Option("--workers", min=1, metavar="N", help="Local worker processes (default: all cores).")] = None,
+    scheduler: Annotated[Optional[str], typer.Option("--scheduler", metavar="ADDRESS", help="Dask scheduler address tcp://HOST:PORT.")] = None,
+    out: Annotated[Optional[Path], typer.Option("--out", metavar="DIR", help="Sweep directory (default results/sweeps/<name>).")] = None,
     no_plots: Annotated[bool, typer.Option("--no-plots", help="Do not draw the sweep plots.")] = False,
     json_: JsonFlag = False,
     no_progress: NoProgress = False,
@@ -308,17 +325,18 @@ def sweep(
                            [*axis_keys, "runs", "ok", "diverged/failed", "mean rms_error_deg", "max rms_error_deg"], body)
         typer.echo(f"{len(outcome.rows)} runs: {outcome.ran} run now, {outcome.skipped} already complete; "
                    f"{outcome.count('ok')} ok, {outcome.count('diverged')} diverged, {failed} failed")
-        typer.echo(f"wrote {spec.out / 'summary.csv'}, {spec.out / 'summary.h5'}"
-                   + (f" and {len(outcome.files) - 2} plots" if len(outcome.files) > 2 else ""))
+        tables = [p for p in outcome.files if p.suffix != ".png"]
+        pngs = len(outcome.files) - len(tables)
+        typer.echo("wrote " + ", ".join(str(p) for p in tables) + (f" and {plural(pngs, 'plot')}" if pngs else ""))
     raise typer.Exit(1 if failed else 0)
 
 
 @app.command()
 def batch(
-    files: Annotated[List[Path], typer.Argument(help="Scenario files, each optionally with an expect: block.")],
-    junit: Annotated[Optional[Path], typer.Option("--junit", help="Write a JUnit XML report here.")] = None,
-    workers: Annotated[Optional[int], typer.Option("--workers", min=1, help="Worker processes (default: all cores).")] = None,
-    out: Annotated[Path, typer.Option("--out", help="Directory for the runs' HDF5 files.")] = Path("results/batch"),
+    files: Annotated[List[Path], typer.Argument(metavar="FILE", help="Scenario files, each optionally with an expect: block.")],
+    junit: Annotated[Optional[Path], typer.Option("--junit", metavar="FILE", help="Write a JUnit XML report here.")] = None,
+    workers: Annotated[Optional[int], typer.Option("--workers", min=1, metavar="N", help="Worker processes (default: all cores).")] = None,
+    out: Annotated[Path, typer.Option("--out", metavar="DIR", help="Directory for the runs' HDF5 files.")] = Path("results/batch"),
     no_progress: NoProgress = False,
 ) -> None:
     """Run scenarios and check their expectations (CI gate): exit 1 if any fails."""
@@ -391,10 +409,10 @@ def _print_tree(data, indent: int = 0) -> None:
 
 @app.command()
 def analyze(
-    file: Annotated[Path, typer.Argument(help="Scenario YAML file.")],
-    run_file: Annotated[Optional[Path], typer.Option("--run", help="FS-MRAC run (.h5) for the Lyapunov bounds (4.32), (4.33).")] = None,
+    file: Annotated[Path, typer.Argument(metavar="FILE", help="Scenario YAML file.")],
+    run_file: Annotated[Optional[Path], typer.Option("--run", metavar="FILE", help="FS-MRAC run (.h5) for the Lyapunov bounds (4.32), (4.33).")] = None,
     set_: SetOption = None,
-    out: Annotated[Optional[Path], typer.Option("--out", help="Directory for the Bode plots (default results/analysis/<name>).")] = None,
+    out: Annotated[Optional[Path], typer.Option("--out", metavar="DIR", help="Directory for the Bode plots (default results/analysis/<name>).")] = None,
     json_: JsonFlag = False,
 ) -> None:
     """Design, MFC transfer functions and Bode plots, sampled and linearised loop stability, Lyapunov bounds."""
@@ -439,10 +457,10 @@ def analyze(
 
 @app.command()
 def rejection(
-    file: Annotated[Path, typer.Argument(help="Scenario YAML file (its controller is studied).")],
+    file: Annotated[Path, typer.Argument(metavar="FILE", help="Scenario YAML file (its controller is studied).")],
     set_: SetOption = None,
-    out: Annotated[Optional[Path], typer.Option("--out", help="Directory (default results/rejection/<name>).")] = None,
-    workers: Annotated[Optional[int], typer.Option("--workers", min=1, help="Worker processes (default: all cores).")] = None,
+    out: Annotated[Optional[Path], typer.Option("--out", metavar="DIR", help="Directory (default results/rejection/<name>).")] = None,
+    workers: Annotated[Optional[int], typer.Option("--workers", min=1, metavar="N", help="Worker processes (default: all cores).")] = None,
     no_progress: NoProgress = False,
 ) -> None:
     """Empirical disturbance rejection (section 4.5, Figure 4.11) against the MFC's analytic magnitude."""
@@ -475,8 +493,8 @@ def rejection(
 
 @app.command()
 def fourier(
-    window: Annotated[float, typer.Option(help="Window t_f (s) on which f(t) = t is approximated.")] = 50.0,
-    out: Annotated[Path, typer.Option("--out", help="Directory for fig_4_2.png and fig_4_3.png.")] = Path("results/fourier"),
+    window: Annotated[float, typer.Option(metavar="SECONDS", help="Window t_f (s) on which f(t) = t is approximated.")] = 50.0,
+    out: Annotated[Path, typer.Option("--out", metavar="DIR", help="Directory for fig_4_2.png and fig_4_3.png.")] = Path("results/fourier"),
     json_: JsonFlag = False,
 ) -> None:
     """Fourier approximation of f(t) = t on a window: error against N and T / window (Figures 4.2, 4.3)."""
@@ -504,9 +522,9 @@ def fourier(
 
 @app.command()
 def reproduce(
-    out: Annotated[Path, typer.Option("--out", help="Report directory.")] = Path("results/reproduction"),
+    out: Annotated[Path, typer.Option("--out", metavar="DIR", help="Report directory.")] = Path("results/reproduction"),
     quick: Annotated[bool, typer.Option("--quick", help="Reduced grids, no Monte Carlo (CI: under a minute).")] = False,
-    workers: Annotated[Optional[int], typer.Option("--workers", min=1, help="Worker processes (default: all cores).")] = None,
+    workers: Annotated[Optional[int], typer.Option("--workers", min=1, metavar="N", help="Worker processes (default: all cores).")] = None,
     no_progress: NoProgress = False,
 ) -> None:
     """Regenerate every thesis experiment into figures and REPRODUCTION.md, with verdicts."""
@@ -521,6 +539,59 @@ def reproduce(
     rows = [[s.figure, c.verdict, c.text[:90]] for s in sections for c in s.claims]
     _metrics_table("verdicts", ["figure", "verdict", "claim"], rows)
     typer.echo(f"wrote {path}")
+
+
+@app.command("list")
+def list_components(
+    family: Annotated[Optional[str], typer.Argument(metavar="FAMILY", help="plant, actuator, command, disturbance, noise or controller (default: all).")] = None,
+    json_: JsonFlag = False,
+) -> None:
+    """Every registered component with its keys, types, defaults, units and summary."""
+    from .api import components
+    from .errors import ConfigError
+
+    try:
+        listing = components(family)
+    except ConfigError as exc:
+        _fail(str(exc))
+    if json_:
+        typer.echo(json.dumps(listing, indent=2, ensure_ascii=False))
+        return
+    for name, specs in listing.items():
+        typer.echo(f"{name}:")
+        for spec in specs:
+            title = f"{spec['title']}: " if spec["title"] != spec["kind"] else ""
+            typer.echo(f"  {spec['kind']}{' (default)' if spec['default'] else ''} - {title}{spec['summary']}")
+            rows = [[k["key"], k["type"], _default_text(k), k["units"], k["constraints"], k["description"]]
+                    for k in spec["keys"]]
+            if not rows:
+                typer.echo("      (no keys)")
+                continue
+            widths = [max(len(r[i]) for r in rows) for i in range(5)]
+            for row in rows:
+                cells = [cell.ljust(width) for cell, width in zip(row, widths)] + [row[5]]
+                typer.echo(("      " + "  ".join(cells)).rstrip())
+
+
+def _default_text(key: dict) -> str:
+    if key["required"]:
+        return "(required)"
+    value = key["default"]
+    if value is None:
+        return "null"
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, list):
+        return "[" + ", ".join(f"{v:g}" if isinstance(v, float) else str(v) for v in value) + "]"
+    return f"{value:g}" if isinstance(value, float) else str(value)
+
+
+@app.command()
+def schema() -> None:
+    """Print the JSON Schema of scenario files (for editors: fsmrac schema > fsmrac.schema.json)."""
+    from .api import scenario_schema
+
+    typer.echo(json.dumps(scenario_schema(), indent=2, ensure_ascii=False))
 
 
 def main() -> None:  # pragma: no cover - entry point

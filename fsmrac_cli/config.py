@@ -41,8 +41,8 @@ COMPONENTS: dict[str, tuple[Registry, Optional[dict]]] = {
 class ReferenceConfig(Section):
     """Desired rigid-body dynamics (2.10): natural frequency (rad/s) and damping."""
 
-    omega: float = Field(0.4, gt=0)
-    zeta: float = Field(0.707, gt=0)
+    omega: float = Field(0.4, gt=0, description="rad/s, natural frequency", json_schema_extra={"symbol": "ω_r"})
+    zeta: float = Field(0.707, gt=0, description="damping ratio", json_schema_extra={"units": "1", "symbol": "ζ_r"})
 
 
 class OutputConfig(Section):

@@ -18,6 +18,10 @@ class ComponentConfig(Section):
 
     kind: str
 
+    def label(self) -> str:
+        """Words for legends and listings: the model's ``title`` (``model_config``), else the kind."""
+        return self.model_config.get("title") or self.kind
+
 
 def deg(value_deg: float) -> float:
     """Degrees -> radians (degrees exist only at the edges: YAML, plots, reports)."""

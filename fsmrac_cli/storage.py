@@ -3,13 +3,17 @@
 Layout::
 
     /                 attrs: fsmrac_version, status, diverged_at (s, NaN if none),
-                             name, controller, seeds, python/numpy/numba/h5py versions
-    /config           scalar string: the resolved scenario as YAML
+                             name, controller (kind), controller_label (words),
+                             output_dir (absolute), seeds, python/numpy/numba/h5py versions
+    /config           scalar string: the resolved scenario as YAML, output.dir = the
+                      directory the file was actually written to
     /signals/time     dimension scale (s)
     /signals/<name>   1-D float64, attrs units, long_name, dimension 'time'
-    /signals/weights  (time, basis) where the controller adapts; /signals/basis labels it
-    /metrics          attrs: rms_error_deg, max_error_deg, rms_aileron_deg,
-                             rms_estimation_error, final_weight_norm, steps
+    /signals/weights  (time, basis) where the controller adapts
+    /signals/basis    the basis functions' labels (strings): the coordinate of 'basis'
+    /metrics/<name>   scalar dataset per metric (simulation.result.METRICS), attrs units,
+                      long_name; ``steps`` is an integer. The same values are attributes
+                      of /metrics (the 0.1 layout) for readers of that.
 """
 
 from __future__ import annotations
@@ -24,6 +28,7 @@ import numpy as np
 
 from . import __version__
 from .errors import OutputError
+from .quantities import component_words
 
 
 def atomic_path(path: Path):
@@ -81,6 +86,8 @@ def write_result(result, path: Path) -> Path:
 
     path = Path(path)
     scenario = result.scenario
+    # the stored config says where the run actually went (--out, a sweep's runs/ ...)
+    used = scenario.model_copy(update={"output": scenario.output.model_copy(update={"dir": str(path.parent)})})
     with atomic_path(path) as tmp:
         with h5py.File(tmp, "w") as f:
             f.attrs["fsmrac_version"] = __version__
@@ -88,15 +95,17 @@ def write_result(result, path: Path) -> Path:
             f.attrs["diverged_at"] = float("nan") if result.diverged_at is None else float(result.diverged_at)
             f.attrs["name"] = scenario.name
             f.attrs["controller"] = scenario.controller.kind
+            f.attrs["controller_label"] = component_words(scenario.controller)
+            f.attrs["output_dir"] = str(path.parent.resolve())
             for key, value in scenario.seeds().items():
                 f.attrs[key] = value
             for key, value in versions().items():
                 f.attrs[key] = value
             f.attrs["design"] = json.dumps(result.design)
-            f.create_dataset("config", data=scenario.to_yaml(), dtype=h5py.string_dtype())
+            f.create_dataset("config", data=used.to_yaml(), dtype=h5py.string_dtype())
 
             group = f.create_group("signals")
-            from .simulation.result import SIGNALS
+            from .simulation.result import METRICS, SIGNALS
 
             time = group.create_dataset("time", data=result.signals["time"])
             time.attrs["units"], time.attrs["long_name"] = SIGNALS["time"]
@@ -108,9 +117,8 @@ def write_result(result, path: Path) -> Path:
                 ds.attrs["units"], ds.attrs["long_name"] = units, long_name
                 ds.dims[0].attach_scale(time)
             if result.weights is not None:
-                basis = group.create_dataset("basis", data=np.arange(len(result.basis_labels)))
-                basis.attrs["long_name"] = "basis function index"
-                basis.attrs["labels"] = ",".join(result.basis_labels)
+                basis = group.create_dataset("basis", data=list(result.basis_labels), dtype=h5py.string_dtype())
+                basis.attrs["long_name"] = "basis function"
                 basis.make_scale("basis")
                 ds = group.create_dataset("weights", data=result.weights)
                 ds.attrs["units"] = "rad"
@@ -120,12 +128,15 @@ def write_result(result, path: Path) -> Path:
 
             metrics = f.create_group("metrics")
             for key, value in result.metrics.items():
-                metrics.attrs[key] = float(value)
+                value = np.int64(value) if isinstance(value, (int, np.integer)) else float(value)
+                metrics.attrs[key] = value
+                ds = metrics.create_dataset(key, data=value)
+                ds.attrs["units"], ds.attrs["long_name"] = METRICS.get(key, ("", key))
     return path
 
 
 def read_result(path: Path) -> dict:
-    """Read a run file back: ``{"attrs", "config", "signals", "weights", "metrics"}``."""
+    """Read a run file back: ``{"attrs", "config", "signals", "weights", "basis", "metrics"}``."""
     import h5py
 
     with h5py.File(path, "r") as f:
@@ -136,6 +147,7 @@ def read_result(path: Path) -> dict:
             "config": f["config"][()].decode() if isinstance(f["config"][()], bytes) else f["config"][()],
             "signals": signals,
             "weights": group["weights"][()] if "weights" in group else None,
-            "metrics": {k: float(v) for k, v in f["metrics"].attrs.items()},
+            "basis": [b.decode() if isinstance(b, bytes) else str(b) for b in group["basis"][()]] if "basis" in group else [],
+            "metrics": {k: (int(v) if isinstance(v, np.integer) else float(v)) for k, v in f["metrics"].attrs.items()},
         }
 

@@ -21,6 +21,13 @@ class AdaptiveConfig(ComponentConfig):
     leakage: Literal["gamma_sigma", "sigma"] = "gamma_sigma"
     R: tuple[float, float] = (1000.0, 0.01)
 
+    def label(self) -> str:
+        """``"FS-MRAC (σ leakage)"``: the title, and which leakage (4.29) when there is any."""
+        title = super().label()
+        if self.sigma <= 0:
+            return title
+        return f"{title} ({'σ' if self.leakage == 'sigma' else 'γσ'} leakage)"
+
 
 def adaptive_law(config: AdaptiveConfig, context: DesignContext, basis: int, labels, **extra) -> ControllerLaw:
     """Nominal law (3.19), reference model (3.5), ``P`` (3.9) and the update (4.29)."""

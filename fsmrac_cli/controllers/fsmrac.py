@@ -9,7 +9,7 @@ from __future__ import annotations
 import math
 from typing import Literal
 
-from pydantic import Field
+from pydantic import ConfigDict, Field
 
 from .adaptive import AdaptiveConfig, adaptive_law
 from .base import BASIS_FOURIER, CONTROLLERS, ControllerLaw, DesignContext
@@ -21,6 +21,8 @@ def fourier_basis_labels(n: int) -> tuple[str, ...]:
 
 class FsmracConfig(AdaptiveConfig):
     """``controller: {kind: fsmrac, N: 10, T: 200, gamma: 0.2, sigma: 100, leakage: ..., R: [...]}``."""
+
+    model_config = ConfigDict(title="FS-MRAC")
 
     kind: Literal["fsmrac"] = "fsmrac"
     N: int = Field(10, ge=1, le=500)

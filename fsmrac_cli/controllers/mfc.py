@@ -5,7 +5,7 @@ from __future__ import annotations
 from typing import Literal
 
 import numpy as np
-from pydantic import field_validator
+from pydantic import ConfigDict, field_validator
 
 from ..design.mfc import design_mfc
 from ..design.models import with_angle_integral, zoh_discretise
@@ -15,6 +15,8 @@ from .base import CONTROLLERS, ControllerLaw, DesignContext, matrix_report
 
 class MfcConfig(ComponentConfig):
     """``controller: {kind: mfc, Qz: [0.1, 100, 1, 1, 1000, 1]}``, weights of z (2.20)."""
+
+    model_config = ConfigDict(title="MFC")
 
     kind: Literal["mfc"] = "mfc"
     Qz: tuple[float, float, float, float, float, float] = (0.1, 100.0, 1.0, 1.0, 1000.0, 1.0)

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from typing import Literal
 
-from pydantic import Field
+from pydantic import ConfigDict, Field
 
 from .adaptive import AdaptiveConfig, adaptive_law
 from .base import BASIS_STATE, CONTROLLERS, ControllerLaw, DesignContext
@@ -15,6 +15,8 @@ STATE_BASIS = ("phi", "p", "|phi| p", "|p| p", "p^3")
 
 class MracConfig(AdaptiveConfig):
     """``controller: {kind: mrac, gamma: 10, R: [1000, 0.01]}``; ``sigma`` optional."""
+
+    model_config = ConfigDict(title="MRAC")
 
     kind: Literal["mrac"] = "mrac"
     gamma: float = Field(10.0, ge=0)

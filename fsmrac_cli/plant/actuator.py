@@ -32,8 +32,9 @@ class SecondOrderActuatorConfig(ComponentConfig):
     """``actuator: {kind: second_order, omega: 50.0, zeta: 0.7}`` (rad/s, -)."""
 
     kind: Literal["second_order"] = "second_order"
-    omega: float = Field(50.0, gt=0)
-    zeta: float = Field(0.7, gt=0)
+    omega: float = Field(50.0, gt=0, description="rad/s, natural frequency",
+                         json_schema_extra={"units": "rad/s", "symbol": "ω_c"})
+    zeta: float = Field(0.7, gt=0, description="damping ratio", json_schema_extra={"units": "1", "symbol": "ζ_c"})
 
 
 def build_second_order(config: SecondOrderActuatorConfig) -> ActuatorModel:

@@ -29,6 +29,16 @@ SIGNALS: dict[str, tuple[str, str]] = {
     "adaptive_input": ("rad", "adaptive input uad = W' beta (0 for MFC)"),
 }
 
+#: metric -> (units, long_name): what every run reports (computed on every plant step).
+METRICS: dict[str, tuple[str, str]] = {
+    "rms_error_deg": ("deg", "RMS tracking error φ − φ_r"),
+    "max_error_deg": ("deg", "max |φ − φ_r|"),
+    "rms_aileron_deg": ("deg", "RMS aileron u"),
+    "rms_estimation_error": ("rad", "RMS of uad − matched disturbance (equivalent aileron)"),
+    "final_weight_norm": ("rad", "final ‖W‖"),
+    "steps": ("1", "plant steps simulated"),
+}
+
 
 @dataclass
 class SimulationResult:

@@ -160,7 +160,7 @@ def padded_reference(law: ControllerLaw):
     return a, b, k
 
 
-def _metrics(acc: np.ndarray, weights: np.ndarray, law: ControllerLaw) -> dict[str, float]:
+def _metrics(acc: np.ndarray, weights: np.ndarray, law: ControllerLaw) -> dict[str, float | int]:
     count = max(acc[4], 1.0)
     to_deg = 180.0 / math.pi
     metrics = {
@@ -170,6 +170,6 @@ def _metrics(acc: np.ndarray, weights: np.ndarray, law: ControllerLaw) -> dict[s
         # adaptive input vs the true matched disturbance; not defined for MFC
         "rms_estimation_error": math.sqrt(acc[3] / count) if law.adaptive else float("nan"),
         "final_weight_norm": float(np.linalg.norm(weights)) if law.adaptive else float("nan"),
-        "steps": float(acc[4]),
+        "steps": int(acc[4]),
     }
     return metrics

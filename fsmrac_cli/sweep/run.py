@@ -8,10 +8,11 @@ from pathlib import Path
 from typing import Callable, Optional
 
 from .. import __version__
+from ..quantities import point_words
 from ..storage import check_writable
 from .execute import execute, read_row
 from .spec import SweepSpec
-from .summary import write_csv, write_hdf5
+from .summary import write_csv, write_hdf5, write_netcdf
 
 
 @dataclass
@@ -63,7 +64,8 @@ def _summarise(spec: SweepSpec, results: dict, skipped: int, plots: bool) -> Swe
     for run in spec.runs:
         if run.key not in results:
             continue
-        row = {"key": run.key, "seed": run.seed, **results[run.key], "point": run.point, "labels": run.labels}
+        row = {"key": run.key, "seed": run.seed, **results[run.key], "point": run.point, "labels": run.labels,
+               "words": {key: point_words(key, value, run.scenario) for key, value in run.point.items()}}
         for key, value in run.point.items():
             row[key] = run.labels[key]
             row[f"{key}__value"] = value
@@ -73,6 +75,10 @@ def _summarise(spec: SweepSpec, results: dict, skipped: int, plots: bool) -> Swe
         write_hdf5(rows, axis_keys, spec.out / "summary.h5",
                    {"fsmrac_version": __version__, "name": spec.name, "base": str(spec.base),
                     "axes": ",".join(axis_keys), "seeds": ",".join(map(str, spec.seeds))}),
+        write_netcdf(rows, spec.axes, spec.seeds, spec.out / "summary.nc",
+                     {"fsmrac_version": __version__, "name": spec.name, "sweep_file": str(spec.source),
+                      "base": str(spec.base), "title": f"fsmrac sweep {spec.name}"},
+                     spec.runs[0].scenario if spec.runs else None),
     ]
     if plots and rows:
         from .plots import plot_sweep
