@@ -301,7 +301,9 @@ class Reproduction:
         fs, mfc, mrac = (rows[n]["rms_error_deg"] for n in ("fsmrac_challenge_step", "mfc_challenge_step", "mrac_challenge_step"))
         fs_sine, mfc_sine = rows["fsmrac_challenge_sine"]["rms_error_deg"], rows["mfc_challenge_sine"]["rms_error_deg"]
         written = rows["fsmrac_challenge_step_as_written"]
-        unstable = max(p.real for p in g["closed_loop_poles"])
+        # the right-most pole pair (the imaginary part of *that* pair: the largest imaginary part
+        # of all poles is the stable actuator pair's, -52.6 +- 40.1j)
+        unstable = max(g["closed_loop_poles"], key=lambda p: (p.real, abs(p.imag)))
         names = ["mfc_challenge_step", "mrac_challenge_step", "fsmrac_challenge_step", "fsmrac_challenge_step_as_written",
                  "mfc_challenge_sine", "mrac_challenge_sine", "fsmrac_challenge_sine", "fsmrac_challenge_sine_as_written"]
         table = _metrics_table(rows, names)
@@ -319,7 +321,7 @@ class Reproduction:
                    "loop (SPEC §3.3: which leakage form reproduces the figures?).", FAILS if written["status"] == "diverged" else HOLDS,
                    f"(4.29) as printed, W' = Gamma (beta e'PB - sigma W), diverges at {written['diverged_at']:.2f} s (step) and "
                    f"{rows['fsmrac_challenge_sine_as_written']['diverged_at']:.2f} s (sine): its linearised loop has poles at "
-                   f"{unstable:+.2f} +- {abs(max(p.imag for p in g['closed_loop_poles'])):.1f}j 1/s (gain margin "
+                   f"{unstable.real:+.2f} +- {abs(unstable.imag):.1f}j 1/s (gain margin "
                    f"{g['gain_margin_db']:.1f} dB) with the 50 rad/s actuator. Only W' = Gamma beta e'PB - sigma W runs "
                    f"(margins {s['gain_margin_db']:.1f} dB / {s['phase_margin_deg']:.0f} deg): the thesis's figures cannot "
                    "come from the law as printed with these numbers; the tool uses the sigma form for every FS-MRAC figure."),

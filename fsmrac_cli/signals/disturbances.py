@@ -57,15 +57,35 @@ class ExternalDisturbance:
 
 class FilteredGustConfig(ComponentConfig):
     """Band-limited random gust (Figure 2.18): seeded white noise on a fixed grid,
-    Butterworth-filtered, scaled so that its largest |value| over the first
-    ``peak_window`` seconds equals ``peak_deg``."""
+    filtered, scaled so that its largest |value| over the first ``peak_window``
+    seconds equals ``peak_deg``.
+
+    The thesis says only that the gust was made "by filtering out high frequency
+    content", that its "peak frequencies ... are around 1 rad/s" and that it peaks
+    near +10 and -15 deg. How it was filtered is a reading (SPEC §2); ``shape``
+    names the three that fit the words, each centred on ``corner`` (rad/s):
+
+    - ``lowpass`` (default, the shipped scenarios): Butterworth low-pass of
+      ``order`` with its -3 dB corner at ``corner``; spectrum flat below it.
+    - ``resonant``: second-order low-pass whose power spectrum peaks at
+      ``corner`` (damping ``damping``, default 0.2: an 8.1 dB peak); falls at
+      -40 dB/decade above, flat (8.1 dB below the peak) far below.
+    - ``bandpass``: Butterworth band-pass of ``order`` from ``corner / 2`` to
+      ``2 corner`` (geometric centre ``corner``); +20 ``order`` dB/decade below.
+
+    Scaling convention, every shape: the largest *absolute* value over the window
+    is ``peak_deg`` (15 deg, the larger of the thesis's +10 / -15 deg peaks). A
+    single positive scale cannot set both signed peaks, and an offset would add a
+    constant gust the thesis does not describe; the sign pattern is the seed's.
+    """
 
     kind: Literal["filtered_gust"] = "filtered_gust"
     seed: int = Field(1, ge=0)
-    corner: float = Field(1.0, gt=0, description="rad/s")
+    corner: float = Field(1.0, gt=0, description="rad/s: low-pass corner, resonant peak or band-pass centre")
     peak_deg: float = Field(15.0, ge=0)
-    order: int = Field(2, ge=1, le=8)
-    shape: Literal["lowpass", "bandpass"] = "lowpass"
+    order: int = Field(2, ge=1, le=8, description="Butterworth order (lowpass, bandpass); resonant is second order")
+    shape: Literal["lowpass", "resonant", "bandpass"] = "lowpass"
+    damping: float = Field(0.2, gt=0, lt=0.7071, description="zeta of the resonant shape")
     grid: float = Field(0.01, gt=0, description="s, gust table step")
     peak_window: float = Field(50.0, gt=0, description="s, window the peak is scaled over")
 
@@ -97,7 +117,7 @@ def gust_table(config: FilteredGustConfig, duration: float) -> np.ndarray:
     The draw is sequential and the filter causal, so the first samples do not
     depend on ``duration``; the scaling uses the fixed window only.
     """
-    from .filters import butterworth_sos, sosfilt
+    from .filters import butterworth_sos, resonant_sos, sosfilt
 
     length = int(math.ceil(max(duration, config.peak_window) / config.grid)) + 2
     white = generator(config.seed, "gust").standard_normal(length)
@@ -107,6 +127,8 @@ def gust_table(config: FilteredGustConfig, duration: float) -> np.ndarray:
         raise ValueError("corner above the gust grid's Nyquist frequency")
     if config.shape == "lowpass":
         sos = butterworth_sos(config.order, corner_hz, sample_rate_hz, "lowpass")
+    elif config.shape == "resonant":
+        sos = resonant_sos(corner_hz, config.damping, sample_rate_hz)
     else:
         band = (corner_hz / 2.0, min(corner_hz * 2.0, 0.45 * sample_rate_hz))
         sos = butterworth_sos(config.order, band, sample_rate_hz, "bandpass")
@@ -119,7 +141,7 @@ def gust_table(config: FilteredGustConfig, duration: float) -> np.ndarray:
 def build_filtered_gust(config: FilteredGustConfig) -> Realiser:
     return Realiser(
         lambda duration: ExternalDisturbance(config.grid, gust_table(config, duration)),
-        f"gust (corner {config.corner:g} rad/s, peak {config.peak_deg:g} deg, seed {config.seed})",
+        f"{config.shape} gust (centre {config.corner:g} rad/s, peak {config.peak_deg:g} deg, seed {config.seed})",
     )
 
 

@@ -52,6 +52,33 @@ def butterworth_sos(order: int, band_hz, fs: float, shape: str = "lowpass") -> n
     return _zpk_to_sos(z, p, g)
 
 
+def resonant_sos(peak_hz: float, damping: float, fs: float) -> np.ndarray:
+    """One SOS row of the digital resonant second-order low-pass
+    ``wn^2 / (s^2 + 2 zeta wn s + wn^2)`` whose magnitude peaks at ``peak_hz``.
+
+    The magnitude of a second-order low-pass peaks at ``wn sqrt(1 - 2 zeta^2)``
+    (zeta < 1/sqrt 2), with height ``1 / (2 zeta sqrt(1 - zeta^2))``; so
+    ``wn = w_peak / sqrt(1 - 2 zeta^2)``. The peak is pre-warped, then bilinear.
+
+    Parameters
+    ----------
+    peak_hz
+        Frequency of the magnitude (and power-spectrum) peak, Hz.
+    damping
+        zeta, in (0, 1/sqrt 2).
+    fs
+        Sampling rate, Hz.
+    """
+    if not 0.0 < damping < math.sqrt(0.5):
+        raise ValueError(f"damping {damping} has no resonant peak: it must lie in (0, 0.707)")
+    wp = 2.0 * fs * math.tan(math.pi * peak_hz / fs)
+    wn = wp / math.sqrt(1.0 - 2.0 * damping**2)
+    root = wn * math.sqrt(1.0 - damping**2)
+    poles = np.array([-damping * wn + 1j * root, -damping * wn - 1j * root])
+    z, p, g = _bilinear(np.zeros(0, complex), poles, wn**2, fs)
+    return _zpk_to_sos(z, p, g)
+
+
 def _zpk_to_sos(z, p, gain) -> np.ndarray:
     """Pair conjugate poles (and zeros) into biquads, nearest the unit circle last."""
     p = p[np.argsort(np.abs(p))]  # ascending |p|: the most resonant section ends up last

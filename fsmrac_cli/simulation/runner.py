@@ -100,7 +100,7 @@ def simulate(scenario, progress: Optional[Callable[[float], None]] = None,
     acc = np.zeros(len(ACC))
     leak_a, leak_c = (law.leak_a, law.leak_c) if law.adaptive else (1.0, 0.0)
     table = np.ascontiguousarray(dist.table, dtype=float)
-    draw_noise = prep.noise.stream()
+    draw_noise = prep.noise.stream(dt)
     max_angle = math.radians(scenario.simulation.max_roll_angle_deg)
 
     started = time.perf_counter()
