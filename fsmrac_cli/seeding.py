@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 
 #: Fixed stream identifiers; never reuse or renumber (that would change traces).
-STREAMS = {"gust": 1, "noise": 2}
+STREAMS = {"gust": 1, "noise": 2, "turbulence": 3}
 
 
 def generator(seed: int, stream: str) -> np.random.Generator:
