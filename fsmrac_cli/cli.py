@@ -396,9 +396,12 @@ def analyze(
     set_: SetOption = None,
     out: Annotated[Optional[Path], typer.Option("--out", help="Directory for the Bode plots (default results/analysis/<name>).")] = None,
     json_: JsonFlag = False,
+    open_loop_angle_deg: Annotated[Optional[float], typer.Option("--open-loop-angle-deg", help="Initial roll angle (deg) of the open-loop analysis (default: the plant's, or 0.1 rad if it starts at rest at the origin).")] = None,
+    open_loop_rate_deg_s: Annotated[Optional[float], typer.Option("--open-loop-rate-deg-s", help="Initial roll rate (deg/s) of the open-loop analysis.")] = None,
 ) -> None:
-    """Design, MFC transfer functions and Bode plots, sampled and linearised loop stability, Lyapunov bounds."""
+    """Design, open-loop wing rock, MFC transfer functions and Bode plots, sampled and linearised loop stability, Lyapunov bounds."""
     from .analysis import frequency, stability
+    from .analysis.open_loop import open_loop_analysis
     from .api import design_summary
     from .errors import OutputError
     from .storage import check_writable, read_result
@@ -410,6 +413,9 @@ def analyze(
     except OutputError as exc:
         _fail(str(exc))
     report = {"design": design_summary(scenario)}
+    report["open_loop"] = open_loop_analysis(
+        scenario, None if open_loop_angle_deg is None else math.radians(open_loop_angle_deg),
+        None if open_loop_rate_deg_s is None else math.radians(open_loop_rate_deg_s))
     mfc = frequency.mfc_frequency_analysis(scenario)
     report["mfc_frequency"] = mfc
     d, n = mfc["disturbance_to_roll_angle"], mfc["noise_to_roll_angle"]
