@@ -212,7 +212,8 @@ def compare(
             runs.append(read_result(path))
         except (OSError, KeyError) as exc:
             _fail(f"{path}: not a readable fsmrac run file ({exc}). Fix: pass .h5 files written by 'fsmrac run'.")
-        labels.append(f"{runs[-1]['attrs'].get('name')} ({runs[-1]['attrs'].get('controller')})")
+        attrs = runs[-1]["attrs"]
+        labels.append(f"{attrs.get('name')}: {attrs.get('controller_label') or attrs.get('controller')}")
     try:
         check_writable(out.parent)
     except OutputError as exc:

@@ -1,17 +1,70 @@
-"""PNG plots of runs (Agg backend). Degrees at this edge only."""
+"""PNG figures of runs and comparisons (Agg backend). Degrees at this edge only.
+
+Every figure the tool draws follows the same rules (``tests/test_figures.py``,
+the look test, checks them on matplotlib's objects):
+
+* axis labels are quantities with units (:mod:`fsmrac_cli.quantities`);
+* legends are in words and sit outside the data (right of the axes);
+* one colour per controller label in every figure of a report
+  (:func:`controller_color`); command black, reference model blue;
+* a diverged run is marked and explained in the legend, and clipped to the
+  range of the runs that stayed bounded;
+* every line's data lie within its axes' limits; log axes carry plain ticks.
+"""
 
 from __future__ import annotations
 
+import contextlib
+import re
+import zlib
 from pathlib import Path
-from typing import Sequence
+from typing import Optional, Sequence
 
 import numpy as np
 
 from .storage import atomic_path
 
 DEG = 180.0 / np.pi
-COLORS = {"command": "black", "reference": "tab:blue", "runs": ["tab:green", "tab:red", "tab:brown", "tab:purple",
-                                                               "tab:orange", "tab:cyan", "tab:pink", "tab:olive"]}
+COMMAND_COLOR, REFERENCE_COLOR, DIVERGED_COLOR = "black", "tab:blue", "crimson"
+#: controller colours (no black or blue: those are the command and the reference model)
+#: nor red: that marks divergence
+PALETTE = ("tab:green", "tab:purple", "tab:orange", "tab:brown", "tab:cyan", "tab:pink", "tab:olive", "tab:gray",
+           "#8c6d31", "#393b79", "#637939", "#7b4173")
+_ASSIGNED: dict[str, str] = {}
+#: kept for callers of the 0.1 module
+COLORS = {"command": COMMAND_COLOR, "reference": REFERENCE_COLOR, "runs": list(PALETTE)}
+
+#: when a list, every saved figure is appended as (path, figure): the look test's hook
+RECORDED: Optional[list] = None
+
+
+def controller_color(label: str) -> str:
+    """The colour of a controller label (``"FS-MRAC (σ leakage)"``), the same in every
+    figure of a report. A label that starts with a registered controller's title
+    starts at that controller's palette slot (registry order), any other at a slot
+    picked by a hash of the label; a slot already taken in this process by another
+    label moves it to the next free one (variants of one controller, in the order
+    they are first drawn)."""
+    if label not in _ASSIGNED:
+        start = zlib.crc32(label.encode()) % len(PALETTE)
+        for i, title in enumerate(_controller_titles()):
+            if label == title or label.startswith(title + " ("):
+                start = i
+                break
+        taken = set(_ASSIGNED.values())
+        color = PALETTE[start]
+        for k in range(len(PALETTE)):
+            color = PALETTE[(start + k) % len(PALETTE)]
+            if color not in taken:
+                break
+        _ASSIGNED[label] = color
+    return _ASSIGNED[label]
+
+
+def _controller_titles() -> list[str]:
+    from .controllers import CONTROLLERS
+
+    return [spec.config_model.model_config.get("title") or spec.name for spec in sorted(CONTROLLERS, key=lambda s: s.name)]
 
 
 def _pyplot():
@@ -26,7 +79,48 @@ def _pyplot():
 def _save(fig, path: Path) -> Path:
     with atomic_path(path) as tmp:
         fig.savefig(tmp, format="png", dpi=110)
+    if RECORDED is not None:
+        RECORDED.append((path, fig))
     return path
+
+
+@contextlib.contextmanager
+def recording():
+    """``with recording() as figures:`` collects every figure saved inside."""
+    global RECORDED
+    previous, RECORDED = RECORDED, []
+    try:
+        yield RECORDED
+    finally:
+        RECORDED = previous
+
+
+def math_label(text: str) -> str:
+    """``"actuator ω_c (rad/s)"`` -> ``"actuator $ω_{c}$ (rad/s)"``: subscripts typeset."""
+    return re.sub(r"(?<![\w$])([^\W\d_]+)_(\w+)", r"$\1_{\2}$", text)
+
+
+def legend_outside(ax, **kwargs):
+    """The axes' legend right of the axes, out of the data (constrained layout makes room)."""
+    handles, labels = ax.get_legend_handles_labels()
+    if not handles:
+        return None
+    return ax.legend(handles, [math_label(label) for label in labels], loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0,
+                     fontsize=8, frameon=False, **kwargs)
+
+
+def plain_log_ticks(axis, values: Optional[Sequence[float]] = None, factor: float = 1.0) -> None:
+    """Plain numbers (``0.1``, ``3``, ``100``) on a log axis instead of ``3 × 10⁰``; with
+    ``values`` the ticks are exactly those (times ``factor`` in the labels)."""
+    from matplotlib.ticker import FixedLocator, FuncFormatter, NullFormatter, NullLocator
+
+    if values is not None:
+        ticks = sorted({float(v) for v in values})
+        axis.set_major_locator(FixedLocator(ticks))
+        axis.set_minor_locator(NullLocator())
+    else:
+        axis.set_minor_formatter(NullFormatter())
+    axis.set_major_formatter(FuncFormatter(lambda v, _: f"{v * factor:g}"))
 
 
 #: Points per line at most: a figure is ~900 px wide, more points only cost time.
@@ -35,100 +129,228 @@ MAX_POINTS = 6000
 
 def _thin(signals: dict, weights=None):
     """Every k-th sample so that a line has at most MAX_POINTS points."""
-    stride = max(1, len(signals["time"]) // MAX_POINTS)
-    thin = {k: v[::stride] for k, v in signals.items()}
-    return thin, (None if weights is None else weights[::stride])
+    n = len(signals["time"])
+    stride = max(1, n // MAX_POINTS)
+    index = np.arange(0, n, stride)
+    if n and index[-1] != n - 1:
+        index = np.r_[index, n - 1]  # the last sample too: lines end where the run ends
+    thin = {k: v[index] for k, v in signals.items()}
+    return thin, (None if weights is None else weights[index])
+
+
+def _held_command(t: np.ndarray, command: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The command as the controller holds it, without a change at the final sample
+    (a step sequence's next period begins exactly at the end and lasts no time)."""
+    if len(command) > 1 and command[-1] != command[-2]:
+        return t[:-1], command[:-1]
+    return t, command
+
+
+def basis_groups(labels: Sequence[str]) -> list[tuple[str, list[int]]]:
+    """Basis functions grouped for the weights figure: ``1`` (bias), ``cos1..cosN``,
+    ``sin1..sinN`` — labels sharing a stem before their index — and the rest as one
+    group (a state basis). Returns ``(title, indices)`` in label order."""
+    groups: dict[str, list[int]] = {}
+    for i, label in enumerate(labels):
+        match = re.fullmatch(r"([A-Za-z]+)(\d+)", label)
+        if label == "1":
+            key = "bias 1"
+        elif match:
+            key = f"{match.group(1)} k ω₀ t"
+        else:
+            key = "state basis"
+        groups.setdefault(key, []).append(i)
+    return list(groups.items())
 
 
 def plot_result(result, directory: Path, stem: str) -> list[Path]:
-    """The five figures of one run; returns the files written."""
+    """The figures of one run (roll angle, tracking error, aileron, disturbance and,
+    for adaptive laws, weights); returns the files written."""
     plt = _pyplot()
     s, weights = _thin(result.signals, result.weights)
     t = s["time"]
-    title = f"{result.scenario.name} ({result.scenario.controller.kind})"
-    if not result.ok:
-        title += f" — DIVERGED at {result.diverged_at:.3f} s"
+    from .quantities import component_words
+
+    words = component_words(result.scenario.controller)
+    color = controller_color(words)
+    title = f"{result.scenario.name}: {words}"
+    diverged = None if result.ok else float(result.diverged_at)
     paths: list[Path] = []
 
-    def figure(name: str, ylabel: str):
-        fig, ax = plt.subplots(figsize=(8, 3.6), layout="constrained")
-        ax.set_title(title, fontsize=10)
-        ax.set_xlabel("time (s)")
-        ax.set_ylabel(ylabel)
-        ax.grid(alpha=0.3)
-        return fig, ax
+    def figure(rows: int = 1, heights=None, height: float = 3.6):
+        fig, axes = plt.subplots(rows, 1, figsize=(9, height), layout="constrained", sharex=True, squeeze=False,
+                                 gridspec_kw={"height_ratios": heights} if heights else None)
+        fig.suptitle(title + (f" — diverged at {diverged:.3f} s" if diverged is not None else ""), fontsize=10)
+        for ax in axes[:, 0]:
+            ax.grid(alpha=0.3)
+        axes[-1, 0].set_xlabel("time (s)")
+        return fig, list(axes[:, 0])
 
-    fig, ax = figure("roll_angle", "roll angle (deg)")
-    ax.plot(t, s["command"] * DEG, color=COLORS["command"], lw=1, label="command")
-    ax.plot(t, s["reference_roll_angle"] * DEG, color=COLORS["reference"], lw=1.5, label="reference model")
-    ax.plot(t, s["roll_angle"] * DEG, color=COLORS["runs"][0], lw=1, label="plant")
-    ax.legend(loc="best", fontsize=8)
-    paths.append(_save(fig, directory / f"{stem}_roll_angle.png"))
-    plt.close(fig)
+    def mark_divergence(ax):
+        if diverged is not None:
+            ax.axvline(diverged, color=DIVERGED_COLOR, lw=1, ls=":", label=f"diverged at {diverged:.3f} s")
 
-    fig, ax = figure("tracking_error", "roll angle - reference (deg)")
-    ax.plot(t, (s["roll_angle"] - s["reference_roll_angle"]) * DEG, color="tab:red", lw=1)
-    paths.append(_save(fig, directory / f"{stem}_tracking_error.png"))
-    plt.close(fig)
-
-    fig, ax = figure("aileron", "aileron (deg)")
-    ax.plot(t, s["aileron_command"] * DEG, color="tab:gray", lw=0.8, label="commanded uc")
-    ax.plot(t, s["aileron"] * DEG, color="tab:green", lw=1, label="actuated u")
-    ax.legend(loc="best", fontsize=8)
-    paths.append(_save(fig, directory / f"{stem}_aileron.png"))
-    plt.close(fig)
-
-    fig, ax = figure("disturbance", "equivalent aileron (deg)")
-    ax.plot(t, (s["wing_rock"] + s["gust"]) * DEG, color="black", lw=1, label="true matched disturbance")
-    if weights is not None:
-        ax.plot(t, s["adaptive_input"] * DEG, color="tab:orange", lw=1, label="adaptive estimate uad")
-    ax.legend(loc="best", fontsize=8)
-    paths.append(_save(fig, directory / f"{stem}_disturbance.png"))
-    plt.close(fig)
-
-    if weights is not None:
-        fig, ax = figure("weights", "adaptive weight")
-        ax.plot(t, weights, lw=0.8)
-        if len(result.basis_labels) <= 8:
-            ax.legend(result.basis_labels, fontsize=7, ncol=4)
-        paths.append(_save(fig, directory / f"{stem}_weights.png"))
+    def finish(fig, axes, name):
+        end = max(float(t[-1]), diverged or 0.0)
+        for ax in axes:
+            ax.set_xlim(float(t[0]), end if end > float(t[0]) else float(t[0]) + 1.0)
+            legend_outside(ax)
+        paths.append(_save(fig, directory / f"{stem}_{name}.png"))
         plt.close(fig)
+
+    fig, (ax,) = figure()
+    tc, command = _held_command(t, s["command"])
+    ax.plot(tc, command * DEG, color=COMMAND_COLOR, lw=1, drawstyle="steps-post", label="command r")
+    ax.plot(t, s["reference_roll_angle"] * DEG, color=REFERENCE_COLOR, lw=1.6, label="reference model $φ_{r}$")
+    ax.plot(t, s["roll_angle"] * DEG, color=color, lw=1, label=f"plant φ ({words})")
+    ax.set_ylabel("roll angle (deg)")
+    mark_divergence(ax)
+    finish(fig, [ax], "roll_angle")
+
+    fig, (ax,) = figure()
+    ax.plot(t, (s["roll_angle"] - s["reference_roll_angle"]) * DEG, color=color, lw=1, label=f"{words}")
+    ax.axhline(0.0, color="black", lw=0.6)
+    ax.set_ylabel("tracking error $φ - φ_{r}$ (deg)")
+    mark_divergence(ax)
+    finish(fig, [ax], "tracking_error")
+
+    fig, (ax,) = figure()
+    ax.plot(t, s["aileron_command"] * DEG, color="tab:gray", lw=0.8, label="commanded $u_{c}$")
+    ax.plot(t, s["aileron"] * DEG, color=color, lw=1, label="actuated u")
+    ax.set_ylabel("aileron (deg)")
+    mark_divergence(ax)
+    finish(fig, [ax], "aileron")
+
+    true = (s["wing_rock"] + s["gust"]) * DEG
+    if weights is not None:
+        fig, axes = figure(2, [2, 1], height=5.0)
+        estimate = s["adaptive_input"] * DEG
+        # the estimate wide and light underneath, the truth thin and dark on top: both stay visible
+        axes[0].plot(t, estimate, color=color, lw=2.6, alpha=0.55, label="adaptive estimate $u_{ad}$")
+        axes[0].plot(t, true, color="black", lw=0.8, label="true matched disturbance\n$δ_{wr} + δ_{ex}$")
+        axes[0].set_ylabel("equivalent aileron (deg)")
+        axes[1].plot(t, estimate - true, color=color, lw=0.8, label="estimate − true")
+        axes[1].axhline(0.0, color="black", lw=0.6)
+        axes[1].set_ylabel("difference (deg)")
+    else:
+        fig, axes = figure()
+        axes[0].plot(t, true, color="black", lw=1.2, label="true matched disturbance\n$δ_{wr} + δ_{ex}$")
+        axes[0].set_ylabel("equivalent aileron (deg)")
+    for ax in axes:
+        mark_divergence(ax)
+    finish(fig, axes, "disturbance")
+
+    if weights is not None:
+        groups = basis_groups(result.basis_labels)
+        fig, axes = figure(len(groups) + 1, height=1.9 * (len(groups) + 1) + 0.6)
+        for ax, (group, indices) in zip(axes, groups):
+            cmap = plt.get_cmap("viridis")
+            for j, i in enumerate(indices):
+                shade = cmap(0.85 * j / max(len(indices) - 1, 1))
+                ax.plot(t, weights[:, i], lw=0.9, color=shade if len(indices) > 1 else color,
+                        label=result.basis_labels[i] if len(indices) <= 6 or j in (0, len(indices) - 1) else None)
+            ax.set_ylabel(f"W, {group}\n(rad per unit of β)", fontsize=8)
+        norm = np.linalg.norm(weights, axis=1)
+        axes[-1].plot(t, norm, color=color, lw=1.2, label="‖W‖")
+        axes[-1].set_ylabel("norm ‖W‖ (rad)", fontsize=8)
+        for ax in axes:
+            mark_divergence(ax)
+        finish(fig, axes, "weights")
     return paths
+
+
+def _label_color(run: dict, label: str) -> str:
+    attrs = run.get("attrs", {})
+    return controller_color(str(attrs.get("controller_label") or attrs.get("controller") or label))
+
+
+def _clip_run(t, y, low, high):
+    """``(t, y)`` up to the last sample before the line first leaves ``[low, high]``,
+    and where it left (or None)."""
+    outside = np.nonzero(~np.isfinite(y) | (y < low) | (y > high))[0]
+    if outside.size == 0:
+        return t, y, None
+    k = int(outside[0])
+    return t[:k], y[:k], (float(t[k]), float(np.clip(y[k] if np.isfinite(y[k]) else high, low, high)))
 
 
 def compare_runs(runs: Sequence[dict], labels: Sequence[str], out: Path, title: str = "", zoom=None) -> Path:
     """Overlay roll angles of several runs (thesis Figures 4.6, 4.8): command,
-    reference of the first run, one labelled line per run. ``zoom =
+    reference of the first run, one labelled line per run, coloured by controller.
+    The y-range is that of the runs that stayed bounded; a diverged run is drawn
+    until it leaves it, marked there and explained in the legend. ``zoom =
     ((t0, t1), (y0, y1))`` (s, deg) adds a second panel at full resolution."""
     plt = _pyplot()
-    fig, axes = plt.subplots(1, 2 if zoom else 1, figsize=(13 if zoom else 9, 4.2), layout="constrained",
+    fig, axes = plt.subplots(1, 2 if zoom else 1, figsize=(13 if zoom else 9.5, 4.2), layout="constrained",
                              squeeze=False)
+    kept = [r["signals"] for r in runs if r["attrs"].get("status", "ok") == "ok"] or [r["signals"] for r in runs]
+    values = np.concatenate([np.r_[sig["roll_angle"], sig["command"]] * DEG for sig in kept])
+    values = values[np.isfinite(values)]
+    low, high = (float(values.min()), float(values.max())) if values.size else (-1.0, 1.0)
+    margin = 0.15 * (high - low or 1.0)
+    low, high = low - margin, high + margin
+    colors = [_label_color(run, label) for run, label in zip(runs, labels)]
+    styles = ["-", "--", ":", "-."]
     for k, ax in enumerate(axes[0]):
-        first = runs[0]["signals"] if k else _thin(runs[0]["signals"])[0]
-        ax.plot(first["time"], first["command"] * DEG, color=COLORS["command"], lw=1, label="command")
-        ax.plot(first["time"], first["reference_roll_angle"] * DEG, color=COLORS["reference"], lw=1.8,
-                label="reference model")
+        if k:
+            (t0, t1), (y0, y1) = zoom
+        else:
+            t0, t1, y0, y1 = -np.inf, np.inf, low, high
+
+        def window(sig):
+            sig = sig if k else _thin(sig)[0]
+            inside = (sig["time"] >= t0) & (sig["time"] <= t1)
+            return {name: v[inside] for name, v in sig.items()}
+
+        first = window(runs[0]["signals"])
+        tc, command = _held_command(first["time"], first["command"] * DEG)
+        ax.plot(*_masked(tc, command, y0, y1), color=COMMAND_COLOR, lw=1, drawstyle="steps-post", label="command r")
+        ax.plot(*_masked(first["time"], first["reference_roll_angle"] * DEG, y0, y1), color=REFERENCE_COLOR, lw=1.8,
+                label="reference model $φ_{r}$")
         for i, (run, label) in enumerate(zip(runs, labels)):
-            sig = run["signals"] if k else _thin(run["signals"])[0]
+            sig = window(run["signals"])
+            same = sum(1 for c in colors[:i] if c == colors[i])
             status = run["attrs"].get("status", "ok")
-            suffix = "" if status == "ok" else f" (diverged at {float(run['attrs'].get('diverged_at')):.2f} s)"
-            ax.plot(sig["time"], sig["roll_angle"] * DEG, color=COLORS["runs"][i % len(COLORS["runs"])], lw=1,
-                    label=label + suffix)
+            t, y = sig["time"], sig["roll_angle"] * DEG
+            if k:
+                ax.plot(*_masked(t, y, y0, y1), color=colors[i], lw=1, ls=styles[same % len(styles)])
+                continue
+            if status != "ok":
+                at = float(run["attrs"].get("diverged_at"))
+                t, y, exit_point = _clip_run(t, y, y0, y1)
+                ax.plot(t, y, color=colors[i], lw=1, ls=styles[same % len(styles)], label=f"{label}: diverged at {at:.2f} s")
+                if exit_point is not None:
+                    ax.plot([exit_point[0]], [exit_point[1]], "x", color=DIVERGED_COLOR, ms=9, mew=2,
+                            label=f"{label} leaves the plot ({exit_point[0]:.2f} s)")
+            else:
+                ax.plot(t, y, color=colors[i], lw=1, ls=styles[same % len(styles)], label=label)
         ax.set_xlabel("time (s)")
         ax.set_ylabel("roll angle (deg)")
         ax.grid(alpha=0.3)
+        ax.set_ylim(y0, y1)
         if k:
-            ax.set_xlim(*zoom[0])
-            ax.set_ylim(*zoom[1])
+            ax.set_xlim(t0, t1)
             ax.set_title("zoom", fontsize=9)
         else:
+            t_end = max(float(r["signals"]["time"][-1]) for r in runs)
+            ax.set_xlim(0.0, t_end)
             ax.set_title(title or "comparison", fontsize=10)
-            ax.legend(loc="best", fontsize=8)
-            kept = [r["signals"] for r in runs if r["attrs"].get("status", "ok") == "ok"] or [runs[0]["signals"]]
-            values = np.concatenate([np.r_[sig["roll_angle"], sig["command"]] * DEG for sig in kept])
-            low, high = float(values.min()), float(values.max())
-            margin = 0.15 * (high - low or 1.0)
-            ax.set_ylim(low - margin, high + margin)  # a diverged run must not flatten the others
+    _legend_for(axes[0][0], axes[0][-1])
     _save(fig, out)
     plt.close(fig)
     return out
+
+
+def _legend_for(source, target):
+    """The legend of ``source``'s lines, placed right of ``target``."""
+    handles, labels = source.get_legend_handles_labels()
+    if handles:
+        target.legend(handles, labels, loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0, fontsize=8,
+                      frameon=False)
+
+
+def _masked(t, y, low, high):
+    """``y`` with the points outside ``[low, high]`` blanked (NaN): a clipped line."""
+    y = np.array(y, dtype=float)
+    y[(y < low) | (y > high)] = np.nan
+    return t, y

@@ -45,16 +45,19 @@ def _plot_family(window: float, path, curves, title: str):
 
     plt = _pyplot()
     t = np.linspace(0.0, window, 1001)
-    fig, axes = plt.subplots(1, 2, figsize=(10, 3.8), layout="constrained")
+    fig, axes = plt.subplots(1, 2, figsize=(10, 4.4), layout="constrained", sharey=True)
     for ax, reading, series in ((axes[0], "classical (4.4)-(4.6)", classical_series),
                                 (axes[1], "least squares on the window", least_squares_series)):
         ax.plot(t, t, color="black", lw=2, label="f(t) = t")
         for label, n, period in curves:
             ax.plot(t, series(t, n, period), lw=1, label=label)
         ax.set_title(f"{title}, {reading}", fontsize=9)
-        ax.set_xlabel("t (s)")
+        ax.set_xlabel("time t (s)")
+        ax.set_xlim(0.0, window)
         ax.grid(alpha=0.3)
-        ax.legend(fontsize=7)
+    axes[0].set_ylabel("f(t) and its series F(t) (s)")
+    handles, labels = axes[0].get_legend_handles_labels()  # the thesis's layout, the legend below the data
+    fig.legend(handles, labels, loc="outside lower center", ncol=len(labels), fontsize=8, frameon=False)
     _save(fig, path)
     plt.close(fig)
     return path

@@ -46,19 +46,26 @@ def mfc_frequency_analysis(scenario) -> dict:
 
 
 def bode_plot(tf: TransferFunction, path, title: str, peak: tuple[float, float]):
-    from ..plotting import _pyplot, _save
+    """Magnitude (dB) and phase (deg) against frequency (rad/s), the peak marked and
+    named in the legend (right of the axes, clear of the title and the data)."""
+    from ..plotting import _pyplot, _save, legend_outside, plain_log_ticks
 
     plt = _pyplot()
     omega = np.logspace(-2, 3, 600)
-    fig, ax = plt.subplots(figsize=(7, 3.8), layout="constrained")
-    ax.semilogx(omega, tf.magnitude_db(omega), color="black")
-    ax.plot([peak[0]], [peak[1]], "o", color="tab:red")
-    ax.annotate(f"peak {peak[1]:.2f} dB at {peak[0]:.2f} rad/s", peak, textcoords="offset points", xytext=(8, 6),
-                fontsize=8)
-    ax.set_xlabel("frequency (rad/s)")
-    ax.set_ylabel("magnitude (dB)")
-    ax.set_title(title, fontsize=10)
-    ax.grid(alpha=0.3, which="both")
+    fig, (mag, phase) = plt.subplots(2, 1, figsize=(8, 5.2), layout="constrained", sharex=True,
+                                     gridspec_kw={"height_ratios": [3, 2]})
+    mag.semilogx(omega, tf.magnitude_db(omega), color="black", label="|H(jω)|")
+    mag.plot([peak[0]], [peak[1]], "o", color="tab:red", label=f"peak {peak[1]:.2f} dB\nat {peak[0]:.3g} rad/s")
+    mag.set_ylabel("magnitude (dB)")
+    phase.semilogx(omega, tf.phase_deg(omega), color="black", label="∠H(jω)")
+    phase.set_ylabel("phase (deg)")
+    phase.set_xlabel("frequency ω (rad/s)")
+    for ax in (mag, phase):
+        ax.grid(alpha=0.3, which="both")
+        ax.set_xlim(omega[0], omega[-1])
+        plain_log_ticks(ax.xaxis)
+        legend_outside(ax)
+    fig.suptitle(title, fontsize=10)
     _save(fig, path)
     plt.close(fig)
     return path

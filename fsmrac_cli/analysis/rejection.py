@@ -112,24 +112,35 @@ def write_table(rows: list[dict], path: Path) -> Path:
 
 
 def plot_rejection(rows: list[dict], scenario, path: Path, title: str = "") -> Path:
-    from ..plotting import _pyplot, _save
+    """Figure 4.11: ``20 log10(|phi| / A)`` — the roll angle's amplitude (rad) over
+    the disturbance's (rad/s^2), in dB re 1 s^2 — against the disturbance
+    frequency, one marker per amplitude, with the MFC's analytic magnitude (2.38)."""
+    from ..plotting import _pyplot, _save, controller_color, legend_outside, plain_log_ticks
+    from ..quantities import component_words
 
     plt = _pyplot()
     tf = mfc_frequency_analysis(scenario)["_tf"]["disturbance"]
     omega = np.logspace(-2, 2, 400)
-    fig, ax = plt.subplots(figsize=(8, 4.4), layout="constrained")
-    ax.semilogx(omega, tf.magnitude_db(omega), color="black", label="MFC analytic (2.38)")
+    words = component_words(scenario.controller)
+    fig, ax = plt.subplots(figsize=(9, 4.4), layout="constrained")
+    ax.semilogx(omega, tf.magnitude_db(omega), color="black", label="MFC, analytic (2.38)")
     markers = {100.0: "x", 1.0: "*", 0.01: "o"}
     for amplitude in sorted({r["amplitude"] for r in rows}, reverse=True):
         pts = [r for r in rows if r["amplitude"] == amplitude and r["status"] == "ok"]
         ax.semilogx([r["omega"] for r in pts], [r["ratio_db"] for r in pts], markers.get(amplitude, "s"),
-                    color="tab:red", mfc="none" if markers.get(amplitude) == "o" else None, ms=7,
-                    label=f"{scenario.controller.kind}, amplitude {amplitude:g}")
-    ax.set_xlabel("disturbance frequency (rad/s)")
-    ax.set_ylabel("roll-angle / disturbance amplitude (dB)")
+                    color=controller_color(words), mfc="none" if markers.get(amplitude) == "o" else None, ms=7,
+                    label=f"{words}, A = {amplitude:g} rad/s²")
+        failed = [r for r in rows if r["amplitude"] == amplitude and r["status"] != "ok"]
+        if failed:
+            ax.plot([r["omega"] for r in failed], [0.97] * len(failed), "x", color="crimson", ms=9, mew=2,
+                    transform=ax.get_xaxis_transform(), label=f"A = {amplitude:g} rad/s²: diverged or failed")
+    ax.set_xlabel("disturbance frequency ω (rad/s)")
+    ax.set_ylabel("|φ| / A (dB re 1 s²)")
+    ax.set_xlim(omega[0], omega[-1])
+    plain_log_ticks(ax.xaxis)
     ax.set_title(title or "empirical disturbance rejection (Figure 4.11)", fontsize=10)
     ax.grid(alpha=0.3, which="both")
-    ax.legend(fontsize=8)
+    legend_outside(ax)
     _save(fig, path)
     plt.close(fig)
     return path

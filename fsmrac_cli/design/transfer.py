@@ -17,9 +17,17 @@ class TransferFunction:
     num: np.ndarray
     den: np.ndarray
 
-    def magnitude_db(self, omega: np.ndarray) -> np.ndarray:
+    def response(self, omega: np.ndarray) -> np.ndarray:
+        """``H(j omega)`` (omega in rad/s)."""
         s = 1j * np.asarray(omega, dtype=float)
-        return 20.0 * np.log10(np.abs(np.polyval(self.num, s) / np.polyval(self.den, s)))
+        return np.polyval(self.num, s) / np.polyval(self.den, s)
+
+    def magnitude_db(self, omega: np.ndarray) -> np.ndarray:
+        return 20.0 * np.log10(np.abs(self.response(omega)))
+
+    def phase_deg(self, omega: np.ndarray) -> np.ndarray:
+        """Unwrapped phase of ``H(j omega)`` in degrees (omega ascending)."""
+        return np.degrees(np.unwrap(np.angle(self.response(omega))))
 
     def peak(self, low=1e-3, high=1e3, points=200001) -> tuple[float, float]:
         """``(omega_peak rad/s, magnitude dB)`` on a dense log grid."""

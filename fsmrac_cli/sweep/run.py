@@ -83,6 +83,6 @@ def _summarise(spec: SweepSpec, results: dict, skipped: int, plots: bool) -> Swe
     if plots and rows:
         from .plots import plot_sweep
 
-        files += plot_sweep(rows, spec.axes, spec.out)
+        files += plot_sweep(rows, spec.axes, spec.out, scenario=spec.runs[0].scenario if spec.runs else None)
     return SweepOutcome(rows, len(results) - skipped, skipped, files)
 

@@ -1,0 +1,292 @@
+"""The look test: every figure kind the tool draws, rendered on small runs and
+checked on matplotlib's objects — labels with units, no raw keys, legends in
+words and outside the data, every line's data inside its axes, plain ticks on
+log axes, one colour per controller, diverged runs marked and explained."""
+
+import re
+
+import numpy as np
+import pytest
+
+from fsmrac_cli import plotting
+from fsmrac_cli.plotting import controller_color, recording
+from fsmrac_cli.simulation import simulate
+from fsmrac_cli.storage import read_result
+from fsmrac_cli.sweep.plots import plot_sweep
+from fsmrac_cli.sweep.spec import Axis
+
+from conftest import make
+
+FS = "FS-MRAC (σ leakage)"
+UNITS = re.compile(r"\((deg|rad|rad/s|ms|s|dB|dB re 1 s²|rad per unit of β)\)")
+
+
+def _outside_math(text: str) -> str:
+    return re.sub(r"\$[^$]*\$", "", text)
+
+
+def _data_axes(fig):
+    return [ax for ax in fig.axes if not hasattr(ax, "_colorbar") and ax.get_visible()]
+
+
+def _legend_texts(fig) -> list[str]:
+    legends = [ax.get_legend() for ax in fig.axes if ax.get_legend() is not None] + list(fig.legends)
+    return [t.get_text() for legend in legends for t in legend.get_texts()]
+
+
+def look(fig, categorical: tuple = ()) -> dict:
+    """Check one figure; return its labels and legend entries for specific asserts."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    canvas = FigureCanvasAgg(fig)  # a saved figure is closed: give it a canvas again
+    canvas.draw()
+    renderer = canvas.get_renderer()
+    axes = _data_axes(fig)
+    assert axes, "no axes"
+    report = {"xlabels": [], "ylabels": [], "legend": _legend_texts(fig), "titles": []}
+    for ax in axes:
+        ylabel, xlabel = ax.get_ylabel(), ax.get_xlabel()
+        report["ylabels"].append(ylabel)
+        report["xlabels"].append(xlabel)
+        report["titles"].append(ax.get_title())
+        shares_y = any(other is not ax and other.get_ylabel() and ax.get_shared_y_axes().joined(ax, other)
+                       for other in axes)
+        assert ylabel or shares_y, f"axes without a y label (and no labelled shared y) in {report}"
+        shares_x = any(other is not ax and other.get_xlabel() and ax.get_shared_x_axes().joined(ax, other)
+                       for other in axes)
+        assert xlabel or shares_x, f"axes without an x label (and no labelled shared x) in {report}"
+        for label in (xlabel, ylabel):
+            if label:
+                assert label in categorical or UNITS.search(label), f"no units in {label!r}"
+                plain = _outside_math(label)
+                assert "_" not in plain and not re.search(r"[a-z]\.[a-z]", plain), f"raw key in {label!r}"
+        # every line's data inside the axes' limits
+        (x0, x1), (y0, y1) = sorted(ax.get_xlim()), sorted(ax.get_ylim())
+        for line in ax.get_lines():
+            in_x, in_y = line.get_transform().contains_branch_seperately(ax.transData)
+            x, y = np.asarray(line.get_xdata(), dtype=float), np.asarray(line.get_ydata(), dtype=float)
+            finite = np.isfinite(x) & np.isfinite(y)
+            tol_x, tol_y = 1e-9 * max(abs(x0), abs(x1), 1.0), 1e-9 * max(abs(y0), abs(y1), 1.0)
+            if in_x and finite.any():
+                assert x[finite].min() >= x0 - tol_x and x[finite].max() <= x1 + tol_x, (line.get_label(), (x0, x1))
+            if in_y and finite.any():
+                assert y[finite].min() >= y0 - tol_y and y[finite].max() <= y1 + tol_y, (line.get_label(), (y0, y1))
+        for collection in ax.collections:  # bands
+            for path in collection.get_paths():
+                v = path.vertices[np.all(np.isfinite(path.vertices), axis=1)]
+                if len(v):
+                    assert v[:, 1].min() >= y0 - 1e-9 * abs(y0) and v[:, 1].max() <= y1 + 1e-9 * abs(y1)
+        # plain tick labels on log axes
+        for axis, scale in ((ax.xaxis, ax.get_xscale()), (ax.yaxis, ax.get_yscale())):
+            if scale == "log":
+                texts = [t.get_text() for t in axis.get_ticklabels() if t.get_text()]
+                assert texts or axis is ax.xaxis and not xlabel, "log axis without tick labels"
+                assert not any("10^" in t or "times" in t or "$" in t for t in texts), texts
+    for text in report["legend"]:
+        assert text.strip(), "empty legend entry"
+        plain = _outside_math(text)
+        assert "leakage=" not in plain and "controller=" not in plain and not re.search(r"[a-z]\.[a-z]", plain), text
+    # legends outside the data
+    legends = [ax.get_legend() for ax in fig.axes if ax.get_legend() is not None] + list(fig.legends)
+    boxes = [ax.get_window_extent(renderer) for ax in axes]
+    for legend in legends:
+        box = legend.get_window_extent(renderer)
+        for frame in boxes:
+            overlap = min(box.x1, frame.x1) - max(box.x0, frame.x0), min(box.y1, frame.y1) - max(box.y0, frame.y0)
+            assert min(overlap) <= 1.0, f"legend over the data: {[t.get_text() for t in legend.get_texts()]}"
+    return report
+
+
+@pytest.fixture(scope="module")
+def runs(tmp_path_factory):
+    directory = tmp_path_factory.mktemp("figs")
+    out = {}
+    for name, controller in (("fs", {"kind": "fsmrac", "leakage": "sigma"}), ("mfc", {"kind": "mfc"}),
+                             ("mrac", {"kind": "mrac"}), ("as_written", {"kind": "fsmrac", "leakage": "gamma_sigma"})):
+        result = simulate(make(name=name, duration=4.0, controller=controller,
+                               command={"kind": "step_sequence", "amplitude_deg": 5.0, "period": 4.0}))
+        out[name] = (result, result.save(directory / f"{name}.h5"))
+    assert out["as_written"][0].status == "diverged" and out["fs"][0].ok
+    return directory, out
+
+
+def _by_name(figures, suffix):
+    return next(fig for path, fig in figures if path.name.endswith(suffix))
+
+
+def test_run_figures(runs):
+    directory, out = runs
+    with recording() as figures:
+        paths = out["fs"][0].plot(directory, "fs")
+    assert [p.name for p in paths] == [f"fs_{k}.png" for k in ("roll_angle", "tracking_error", "aileron",
+                                                                "disturbance", "weights")]
+    for _, fig in figures:
+        report = look(fig)
+        assert FS in fig._suptitle.get_text()
+    roll = look(_by_name(figures, "roll_angle.png"))
+    assert roll["legend"] == ["command r", "reference model $φ_{r}$", f"plant φ ({FS})"]
+    ax = _data_axes(_by_name(figures, "roll_angle.png"))[0]
+    command, _, plant = ax.get_lines()[:3]
+    # the step sequence's next period begins at the final sample: not drawn as a jump there
+    assert command.get_xdata()[-1] < 4.0 and np.all(np.abs(command.get_ydata()[-5:]) == pytest.approx(5.0))
+    assert plant.get_color() == controller_color(FS)
+    assert ax.get_xlim() == (0.0, 4.0)
+
+    disturbance = _by_name(figures, "disturbance.png")
+    top, bottom = _data_axes(disturbance)
+    estimate, true = top.get_lines()[:2]
+    assert "estimate" in estimate.get_label() and "true" in true.get_label()
+    # both visible: the estimate wide and light underneath, the truth thin on top
+    assert estimate.get_linewidth() > 2 * true.get_linewidth() and estimate.get_alpha() < 1
+    assert top.get_lines().index(true) > top.get_lines().index(estimate)
+    assert bottom.get_ylabel() == "difference (deg)"
+    np.testing.assert_allclose(bottom.get_lines()[0].get_ydata(), estimate.get_ydata() - true.get_ydata())
+
+    weights = look(_by_name(figures, "weights.png"))
+    assert len(weights["ylabels"]) == 4
+    assert "bias" in weights["ylabels"][0] and "cos" in weights["ylabels"][1] and "sin" in weights["ylabels"][2]
+    assert weights["ylabels"][3] == "norm ‖W‖ (rad)"
+    assert weights["legend"] == ["1", "cos1", "cos10", "sin1", "sin10", "‖W‖"]
+
+
+def test_state_basis_weights_and_mfc_figures(runs):
+    directory, out = runs
+    with recording() as figures:
+        out["mrac"][0].plot(directory, "mrac")
+        out["mfc"][0].plot(directory, "mfc")
+    for _, fig in figures:
+        look(fig)
+    assert len(figures) == 9  # MFC adapts nothing: no weights figure
+    mrac = look(_by_name(figures, "mrac_weights.png"))
+    assert "state basis" in mrac["ylabels"][0] and mrac["legend"][:5] == ["phi", "p", "|phi| p", "|p| p", "p^3"]
+    assert len(_data_axes(_by_name(figures, "mfc_disturbance.png"))) == 1
+
+
+def test_diverged_run_figures_mark_the_divergence(runs):
+    directory, out = runs
+    result = out["as_written"][0]
+    with recording() as figures:
+        result.plot(directory, "as_written")
+    for _, fig in figures:
+        report = look(fig)
+        assert f"diverged at {result.diverged_at:.3f} s" in " ".join(report["legend"])
+
+
+def test_comparison_clips_a_diverged_run(runs):
+    directory, out = runs
+    files = [read_result(out[name][1]) for name in ("mfc", "mrac", "fs", "as_written")]
+    labels = [f"{f['attrs']['name']}: {f['attrs']['controller_label']}" for f in files]
+    with recording() as figures:
+        plotting.compare_runs(files, labels, directory / "cmp.png", "comparison", zoom=((1.0, 3.0), (-6.0, 6.0)))
+    (_, fig), = figures
+    report = look(fig)
+    main, zoom = _data_axes(fig)
+    assert main.get_ylim()[1] < 10.0  # from the runs that stayed bounded (|command| = 5 deg)
+    diverged = [t for t in report["legend"] if "diverged at" in t]
+    assert diverged == [f"as_written: FS-MRAC (γσ leakage): diverged at {out['as_written'][0].diverged_at:.2f} s"]
+    assert any("leaves the plot" in t for t in report["legend"])
+    colors = {line.get_label(): line.get_color() for line in main.get_lines()}
+    assert colors[f"fs: {FS}"] == controller_color(FS)
+    assert len({colors[label] for label in labels[:3]}) == 3
+    assert zoom.get_xlim() == (1.0, 3.0) and zoom.get_ylim() == (-6.0, 6.0)
+
+
+def _rows(n_seeds: int, diverge: bool = True):
+    """Synthetic sweep rows: actuator.omega x sample_time x controller x seeds."""
+    rng = np.random.default_rng(0)
+    rows = []
+    for omega in (12.57, 50.27, 125.66, 628.3):
+        for sample_time in (1e-4, 1e-3, 1e-2):
+            for controller, words in (({"kind": "mfc"}, "MFC"), ({"kind": "fsmrac", "leakage": "sigma"}, FS)):
+                for seed in range(n_seeds):
+                    bad = diverge and words == "MFC" and sample_time > 1e-3
+                    rows.append({
+                        "point": {"actuator.omega": omega, "sample_time": sample_time, "controller": controller},
+                        "labels": {"actuator.omega": f"{omega:g}", "sample_time": f"{sample_time:g}",
+                                   "controller": controller["kind"] + ("(leakage=sigma)" if "leakage" in controller else "")},
+                        "words": {"controller": words}, "seed": seed,
+                        "status": "diverged" if bad else "ok",
+                        "rms_error_deg": float(0.02 * (1 + 10 * sample_time / 1e-2) * (1 + rng.random())),
+                    })
+    axes = [Axis("actuator.omega", (12.57, 50.27, 125.66, 628.3)), Axis("sample_time", (1e-4, 1e-3, 1e-2)),
+            Axis("controller", ({"kind": "mfc"}, {"kind": "fsmrac", "leakage": "sigma"}))]
+    return rows, axes
+
+
+def test_sweep_figures(tmp_path):
+    rows, axes = _rows(2)
+    with recording() as figures:
+        paths = plot_sweep(rows, axes, tmp_path, scenario=make())
+    assert sorted(p.name for p in paths) == ["map_actuator_omega_sample_time.png", "rms_error_deg_vs_actuator_omega.png",
+                                             "rms_error_deg_vs_sample_time.png"]
+    reports = {path.name: look(fig) for path, fig in figures}
+    omega = reports["rms_error_deg_vs_actuator_omega.png"]
+    assert omega["xlabels"] == ["actuator $ω_{c}$ (rad/s)"] and omega["ylabels"] == ["RMS tracking error φ − $φ_{r}$ (deg)"]
+    assert reports["rms_error_deg_vs_sample_time.png"]["xlabels"] == ["sample time (ms)"]
+    assert "sample time = 0.1 ms, MFC" in omega["legend"] and f"sample time = 10 ms, {FS}" in omega["legend"]
+    assert "sample time = 10 ms, MFC: ✕ diverged or failed (8 of 8 runs)" in omega["legend"]
+    assert omega["titles"] == ["mean of n = 2 seeds per point (no band below n = 5)"]
+    fig = _by_name(figures, "vs_actuator_omega.png")
+    ax = _data_axes(fig)[0]
+    assert ax.get_xscale() == "log" and [t.get_text() for t in ax.get_xticklabels()] == ["12.57", "50.27", "125.66", "628.3"]
+    assert not ax.collections  # two seeds: no band
+    lines = {line.get_label(): line.get_color() for line in ax.get_lines()}
+    assert lines[f"sample time = 0.1 ms, {FS}"] == controller_color(FS)
+    sample = _data_axes(_by_name(figures, "vs_sample_time.png"))[0]
+    assert [t.get_text() for t in sample.get_xticklabels()] == ["0.1", "1", "10"]
+    mapped = reports["map_actuator_omega_sample_time.png"]
+    assert mapped["legend"] == ["diverged or failed (any seed)"] and mapped["titles"] == ["MFC", FS]
+    assert mapped["xlabels"] == ["actuator $ω_{c}$ (rad/s)"] * 2 and mapped["ylabels"] == ["sample time (ms)"] * 2
+
+
+def test_bands_only_with_enough_seeds(tmp_path):
+    rows, axes = _rows(6, diverge=False)
+    rows = [r for r in rows if r["point"].pop("sample_time") == 1e-4]
+    with recording() as figures:
+        plot_sweep(rows, axes[:1] + axes[2:], tmp_path, scenario=make())
+    (_, fig), = figures
+    report = look(fig)
+    assert report["titles"] == ["mean of n = 6 seeds per point, band: 95 % interval"]
+    assert len(_data_axes(fig)[0].collections) == 2
+
+
+def test_groups_figure(tmp_path):
+    rows, _ = _rows(6)
+    rows = [r for r in rows if r["point"]["actuator.omega"] == 50.27 and r["point"]["sample_time"] == 1e-2]
+    axes = [Axis("controller", ({"kind": "mfc"}, {"kind": "fsmrac", "leakage": "sigma"}))]
+    with recording() as figures:
+        plot_sweep(rows, axes, tmp_path, scenario=make())
+    (_, fig), = figures
+    report = look(fig, categorical=("controller",))
+    assert report["xlabels"] == ["controller"]
+    assert f"{FS}: mean, 95 % interval" in report["legend"]
+    assert "MFC: 6 of 6 runs diverged or failed" in report["legend"]
+    assert [t.get_text() for t in _data_axes(fig)[0].get_xticklabels()] == ["MFC", FS]
+
+
+def test_analysis_figures(tmp_path):
+    from fsmrac_cli.analysis import frequency
+    from fsmrac_cli.analysis.fourier import plot_lengths, plot_periods
+    from fsmrac_cli.analysis.rejection import plot_rejection
+
+    scenario = make()
+    mfc = frequency.mfc_frequency_analysis(scenario)
+    d = mfc["disturbance_to_roll_angle"]
+    rows = [{"omega": w, "amplitude": a, "status": "ok" if w < 50 else "diverged", "ratio_db": -20.0 - 10 * np.log10(w)}
+            for w in np.logspace(-2, 2, 5) for a in (100.0, 1.0, 0.01)]
+    with recording() as figures:
+        frequency.bode_plot(mfc["_tf"]["disturbance"], tmp_path / "bode.png", "disturbance to roll angle (2.38)",
+                            (d["peak_frequency_rad_s"], d["peak_magnitude_db"]))
+        plot_rejection(rows, scenario, tmp_path / "rejection.png")
+        plot_periods(50.0, tmp_path / "fig_4_2.png")
+        plot_lengths(50.0, tmp_path / "fig_4_3.png")
+    reports = {path.name: look(fig) for path, fig in figures}
+    bode = reports["bode.png"]
+    assert bode["ylabels"] == ["magnitude (dB)", "phase (deg)"]
+    assert f"peak {d['peak_magnitude_db']:.2f} dB\nat {d['peak_frequency_rad_s']:.3g} rad/s" in bode["legend"]
+    phase = _data_axes(_by_name(figures, "bode.png"))[1].get_lines()[0].get_ydata()
+    assert phase[0] == pytest.approx(90.0, abs=2.0) and phase[-1] == pytest.approx(-180.0, abs=5.0)
+    rejection = reports["rejection.png"]
+    assert rejection["ylabels"] == ["|φ| / A (dB re 1 s²)"]
+    assert f"{FS}, A = 100 rad/s²" in rejection["legend"] and "A = 1 rad/s²: diverged or failed" in rejection["legend"]
+    assert reports["fig_4_2.png"]["legend"][:2] == ["f(t) = t", "T = 1 x window"]
