@@ -444,6 +444,43 @@ def analyze(
 
 
 @app.command()
+def margins(
+    file: Annotated[Path, typer.Argument(help="Scenario YAML file (its law is studied).")],
+    set_: SetOption = None,
+    workers: Annotated[Optional[int], typer.Option("--workers", min=1, help="Worker processes (default: all cores).")] = None,
+    rms_factor: Annotated[float, typer.Option("--rms-factor", min=1.0, help="A run is acceptable while its RMS error is at most this times the nominal run's.")] = 2.0,
+    only: Annotated[Optional[List[str]], typer.Option("--only", help="Measure only this margin (repeatable): delay_measurement, delay_command, effectiveness_down, effectiveness_up, actuator_omega, sample_time, limit_deg.")] = None,
+    json_: JsonFlag = False,
+    no_progress: NoProgress = False,
+) -> None:
+    """Margins by bisection on simulations (each with its bracket) next to the linear predictions."""
+    from .analysis.margins import measure_margins
+
+    scenario = _load(file, set_)
+    counter = _Counter("margins searches done", not no_progress and not json_)
+    try:
+        report = measure_margins(scenario, workers=workers, rms_factor=rms_factor, only=only,
+                                 progress=lambda rounds, done, total: counter(done, total))
+    finally:
+        counter.close()
+    if json_:
+        typer.echo(json.dumps(_jsonable(report), indent=2))
+    else:
+        rows = []
+        for name, m in report["margins"].items():
+            low, high = m["bracket"]
+            bracket = f"[{_number(low)}, {_number(high) if high is not None else 'open'}]"
+            prediction = (m.get("linear_prediction") or {}).get("value")
+            rows.append([name, m["unit"], _number(m["nominal"]), _number(m["margin"]) if m["margin"] is not None else "-",
+                         bracket, _number(prediction) if prediction is not None else "-", str(m["runs"])])
+        _metrics_table(f"margins: {scenario.name} ({scenario.controller.kind}); {report['criterion']}",
+                       ["margin", "unit", "nominal", "measured", "bracket", "linear", "runs"], rows)
+        if report.get("note"):
+            typer.echo(report["note"])
+    raise typer.Exit(0 if report["nominal"]["status"] == "ok" else 1)
+
+
+@app.command()
 def rejection(
     file: Annotated[Path, typer.Argument(help="Scenario YAML file (its controller is studied).")],
     set_: SetOption = None,
