@@ -9,7 +9,7 @@ import numpy as np
 from pydantic import Field
 
 from ..registry import Registry
-from ..schema import ComponentConfig, deg
+from ..schema import ComponentConfig, Section, deg
 
 
 @dataclass(frozen=True)
@@ -38,6 +38,22 @@ class SineCommandConfig(ComponentConfig):
     phase_deg: float = 0.0
 
 
+class Pulse(Section):
+    """``{start: s, duration: s, value_deg: deg}``: the command is ``value_deg`` on [start, start + duration)."""
+
+    start: float = Field(ge=0, description="s")
+    duration: float = Field(gt=0, description="s")
+    value_deg: float
+
+
+class PulsesCommandConfig(ComponentConfig):
+    """Rectangular pulses on a zero command, as in Chowdhary's wing-rock set-ups
+    (LITERATURE.md section 2: r = +1 on 15-17 s, -1 on 25-27 s)."""
+
+    kind: Literal["pulses"] = "pulses"
+    pulses: tuple[Pulse, ...] = ()
+
+
 class ConstantCommandConfig(ComponentConfig):
     kind: Literal["constant"] = "constant"
     value_deg: float = 0.0
@@ -62,6 +78,19 @@ def build_sine(config: SineCommandConfig) -> Command:
     return Command(sample, f"sine {config.amplitude_deg:g} deg at {config.frequency_hz:g} Hz")
 
 
+def build_pulses(config: PulsesCommandConfig) -> Command:
+    pulses = [(p.start, p.start + p.duration, deg(p.value_deg)) for p in config.pulses]
+
+    def sample(t: np.ndarray) -> np.ndarray:
+        t = np.asarray(t, dtype=float)
+        out = np.zeros_like(t)
+        for begin, end, value in pulses:  # later pulses win where they overlap
+            out = np.where((t >= begin) & (t < end), value, out)
+        return out
+
+    return Command(sample, f"{len(pulses)} pulses")
+
+
 def build_constant(config: ConstantCommandConfig) -> Command:
     value = deg(config.value_deg)
     return Command(lambda t: np.full(np.shape(t), value), f"constant {config.value_deg:g} deg")
@@ -70,4 +99,5 @@ def build_constant(config: ConstantCommandConfig) -> Command:
 COMMANDS: Registry[Command] = Registry("command")
 COMMANDS.register("step_sequence", StepSequenceConfig, build_step_sequence, "±A steps, period P")
 COMMANDS.register("sine", SineCommandConfig, build_sine, "sinusoidal command")
+COMMANDS.register("pulses", PulsesCommandConfig, build_pulses, "rectangular pulses on a zero command")
 COMMANDS.register("constant", ConstantCommandConfig, build_constant, "constant command (0 = regulation)")
