@@ -461,6 +461,58 @@ def analyze(
         _print_tree(report)
 
 
+def _is_sweep_file(path: Path) -> bool:
+    import yaml
+
+    try:
+        data = yaml.safe_load(path.read_text())
+    except (OSError, yaml.YAMLError):
+        return False  # the scenario loader reports it
+    return isinstance(data, dict) and "base" in data and "grid" in data
+
+
+def _sweep_margins(file, set_, workers, rms_factor, only, out, json_, no_progress) -> None:
+    from .analysis.margins import measure_sweep_margins, plot_sweep_margins
+    from .errors import ConfigError, OutputError
+    from .storage import atomic_path, check_writable
+    from .sweep.spec import load_sweep
+
+    try:
+        spec = load_sweep(file, None, None, set_, out)
+        check_writable(spec.out)
+    except (ConfigError, OutputError) as exc:
+        _fail(str(exc))
+    counter = _Counter("margins: sweep points", not no_progress and not json_)
+    try:
+        sweep = measure_sweep_margins(spec, workers, rms_factor, only, progress=counter)
+    finally:
+        counter.close()
+    with atomic_path(spec.out / "margins.json") as tmp:
+        tmp.write_text(json.dumps(_jsonable(sweep), indent=2))
+    names = sorted({name for p in sweep["points"] for name in p.get("margins", {})})
+    figures = []
+    for name in names:
+        try:
+            figures.append(str(plot_sweep_margins(sweep, name, spec.out / f"{name}.png")))
+        except ValueError:
+            pass
+    if json_:
+        typer.echo(json.dumps(_jsonable(sweep), indent=2))
+        return
+    rows = []
+    for p in sweep["points"]:
+        where = ", ".join(f"{k}={v}" for k, v in p["point"].items())
+        for name, m in p.get("margins", {}).items():
+            low, high = m["bracket"]
+            prediction = (m.get("linear_prediction") or {}).get("value")
+            rows.append([where, name, f"[{_number(low)}, {_number(high) if high is not None else 'open'}]",
+                         _number(prediction) if prediction is not None else "-"])
+        if p.get("note"):
+            rows.append([where, "-", p["note"], "-"])
+    _metrics_table(f"margins over {spec.name}", ["point", "margin", "bracket", "linear"], rows)
+    typer.echo(f"wrote {spec.out / 'margins.json'}" + (f" and {', '.join(figures)}" if figures else ""))
+
+
 @app.command()
 def margins(
     file: Annotated[Path, typer.Argument(help="Scenario YAML file (its law is studied).")],
@@ -468,12 +520,19 @@ def margins(
     workers: Annotated[Optional[int], typer.Option("--workers", min=1, help="Worker processes (default: all cores).")] = None,
     rms_factor: Annotated[float, typer.Option("--rms-factor", min=1.0, help="A run is acceptable while its RMS error is at most this times the nominal run's.")] = 2.0,
     only: Annotated[Optional[List[str]], typer.Option("--only", help="Measure only this margin (repeatable): delay_measurement, delay_command, effectiveness_down, effectiveness_up, actuator_omega, sample_time, limit_deg.")] = None,
+    out: Annotated[Optional[Path], typer.Option("--out", help="Sweep files only: directory for margins.json and one figure per margin (default: the sweep's out).")] = None,
     json_: JsonFlag = False,
     no_progress: NoProgress = False,
 ) -> None:
-    """Margins by bisection on simulations (each with its bracket) next to the linear predictions."""
+    """Margins by bisection on simulations (each with its bracket) next to the linear predictions.
+
+    FILE may be a sweep file (base: + grid:): then the margins of every grid point,
+    a table, DIR/margins.json and DIR/<margin>.png against the first numeric axis."""
     from .analysis.margins import measure_margins
 
+    if _is_sweep_file(file):
+        _sweep_margins(file, set_, workers, rms_factor, only, out, json_, no_progress)
+        return
     scenario = _load(file, set_)
     counter = _Counter("margins searches done", not no_progress and not json_)
     try:

@@ -272,7 +272,7 @@ def apply_pairs(data: dict, pairs: list, source: Path) -> dict:
         if isinstance(old, dict) and isinstance(value, dict) and value.get("kind", old.get("kind")) == old.get("kind"):
             node[leaf] = merge(old, value)
         else:
-            node[leaf] = value
+            node[leaf] = copy.deepcopy(value)  # never alias the caller's value (sweep axes reuse it)
     return data
 
 

@@ -107,3 +107,21 @@ def test_margins_cli_json(tmp_path):
     margin = report["margins"]["sample_time"]
     assert margin["bracket"][0] < margin["bracket"][1] and margin["runs"] >= 3
     assert math.isfinite(report["nominal"]["rms_error_deg"])
+
+
+def test_margins_over_a_sweep_file(tmp_path):
+    sweep = tmp_path / "gamma.yaml"
+    sweep.write_text(f"base: {CONFIGS / 'challenge.yaml'}\n"
+                     "grid:\n  controller: [{kind: mrac}]\n  controller.gamma: [0.1, 1.0]\n"
+                     "set: {duration: 10.0}\n")
+    out = CliRunner().invoke(app, ["margins", str(sweep), "--only", "sample_time", "--workers", "1",
+                                   "--out", str(tmp_path / "out")])
+    assert out.exit_code == 0, out.output
+    report = json.loads((tmp_path / "out" / "margins.json").read_text())
+    assert [p["point"] for p in report["points"]] == [
+        {"controller": "mrac", "controller.gamma": "0.1"}, {"controller": "mrac", "controller.gamma": "1"}]
+    assert [p["values"]["controller.gamma"] for p in report["points"]] == [0.1, 1.0]
+    for p in report["points"]:
+        low, high = p["margins"]["sample_time"]["bracket"]
+        assert low < high
+    assert (tmp_path / "out" / "sample_time.png").stat().st_size > 10_000

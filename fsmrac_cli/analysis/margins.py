@@ -239,17 +239,18 @@ class _Search:
 
 
 def measure_margins(scenario, workers: Optional[int] = None, rms_factor: float = RMS_FACTOR,
-                    only: Optional[list[str]] = None, progress=None) -> dict:
+                    only: Optional[list[str]] = None, progress=None, pool: Optional[_Pool] = None) -> dict:
     """Run the bisections of every supported margin of ``scenario``; see the module text."""
-    from ..config import apply_pairs
     from pathlib import Path
 
+    from ..config import apply_pairs
     from .linear_margins import linear_predictions
 
     workers = max(1, workers or os.cpu_count() or 1)
     base = scenario.to_dict()
     base.setdefault("output", {})["plots"] = False
-    pool = _Pool(workers)
+    own_pool = pool is None
+    pool = pool or _Pool(workers)
     try:
         nominal = pool.map([(base, None)])[0]
         report = {"scenario": scenario.name, "controller": scenario.controller.kind,
@@ -294,4 +295,72 @@ def measure_margins(scenario, workers: Optional[int] = None, rms_factor: float =
         report["margins"] = {s.spec.name: s.report(predictions.get(s.spec.name)) for s in searches}
         return report
     finally:
+        if own_pool:
+            pool.close()
+
+
+def measure_sweep_margins(spec, workers: Optional[int] = None, rms_factor: float = RMS_FACTOR,
+                          only: Optional[list[str]] = None, progress=None) -> dict:
+    """Margins at every point of a sweep (:class:`fsmrac_cli.sweep.spec.SweepSpec`), one pool for all."""
+    workers = max(1, workers or os.cpu_count() or 1)
+    pool = _Pool(workers)
+    points = []
+    try:
+        for i, run in enumerate(spec.runs):
+            report = measure_margins(run.scenario, workers, rms_factor, only, pool=pool)
+            points.append({"point": run.labels, "values": run.point, "seed": run.seed, **report})
+            if progress:
+                progress(i + 1, len(spec.runs))
+    finally:
         pool.close()
+    return {"sweep": spec.name, "axes": [axis.key for axis in spec.axes], "points": points}
+
+
+def plot_sweep_margins(sweep: dict, margin: str, path):
+    """Margin (bracket as a bar) against the first numeric axis, one line per other-axis combination."""
+    from ..plotting import _pyplot, _save
+
+    axes = sweep["axes"]
+    numeric = next((a for a in axes if all(isinstance(p["values"][a], (int, float)) for p in sweep["points"])), None)
+    if numeric is None:
+        raise ValueError("no numeric sweep axis to plot against")
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(7, 4), layout="constrained")
+    groups: dict[str, list] = {}
+    failed = []
+    for p in sweep["points"]:
+        label = ", ".join(f"{p['point'][a]}" for a in axes if a != numeric) or margin
+        m = p.get("margins", {}).get(margin)
+        if m is None:
+            failed.append((p["values"][numeric], label))
+            continue
+        low, high = m["bracket"]
+        groups.setdefault(label, []).append((p["values"][numeric], low, high, m["unit"]))
+    unit = ""
+    for label, rows in groups.items():
+        rows.sort()
+        x = np.array([r[0] for r in rows], dtype=float)
+        low = np.array([np.nan if r[1] is None else r[1] for r in rows], dtype=float)
+        high = np.array([np.nan if r[2] is None else r[2] for r in rows], dtype=float)
+        unit = rows[0][3]
+        line, = ax.plot(x, low, "o-", label=label)
+        ax.vlines(x, low, high, color=line.get_color(), alpha=0.6)
+        open_ = np.isnan(high)
+        if open_.any():
+            ax.plot(x[open_], low[open_], "^", color=line.get_color())
+    for x, label in failed:
+        ax.axvline(x, color="grey", ls=":", lw=1)
+        ax.annotate(f"{label}: nominal run not ok", (x, 0.02), xycoords=("data", "axes fraction"),
+                    rotation=90, fontsize=7, color="grey", va="bottom", ha="right")
+    values = [p["values"][numeric] for p in sweep["points"]]
+    if min(values) > 0 and max(values) / min(values) > 10:
+        ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel(numeric)
+    ax.set_ylabel(f"{margin} ({unit}); bar = bracket, ^ = open")
+    ax.set_title(f"{sweep['sweep']}: {margin}", fontsize=10)
+    ax.grid(alpha=0.3, which="both")
+    ax.legend(fontsize=8)
+    _save(fig, path)
+    plt.close(fig)
+    return path
