@@ -1,4 +1,15 @@
-"""Library entry points the CLI calls: no science in cli.py, no printing here."""
+"""The Python API, and the library entry points the CLI calls (no science in
+cli.py, no printing here).
+
+For notebooks and scripts (``pip install 'fsmrac[xarray]'`` for the Datasets)::
+
+    from fsmrac_cli import api
+    scenario = api.load("configs/challenge.yaml", {"duration": 5.0})
+    ds = api.simulate(scenario)          # xarray.Dataset of the traces and metrics
+    cube = api.sweep("configs/challenge.yaml", grid={"sample_time": [1e-4, 1e-3]}, seeds=4)
+
+Traces are SI (rad, rad/s, s) with ``units`` and ``long_name`` on every variable.
+"""
 
 from __future__ import annotations
 
@@ -29,6 +40,120 @@ def run_scenario(scenario: Scenario, out_dir: Optional[Path] = None, plots: Opti
     path = result.save(directory / f"{scenario.name}.h5")
     pngs = result.plot(directory, scenario.name) if (scenario.output.plots if plots is None else plots) else []
     return RunOutput(result, path, pngs)
+
+
+def _override_texts(overrides) -> list[str]:
+    """``{"controller.sigma": 50}`` or ``["controller.sigma=50"]`` -> ``KEY=VALUE`` texts
+    (values as JSON, which is YAML)."""
+    import json
+
+    if overrides is None:
+        return []
+    if isinstance(overrides, dict):
+        return [f"{key}={json.dumps(value)}" for key, value in overrides.items()]
+    return [str(text) for text in overrides]
+
+
+def load(path, overrides=None) -> Scenario:
+    """Read and validate a scenario file, ``extends:`` resolved, ``overrides`` applied
+    (a mapping of dotted keys to values, or ``KEY=VALUE`` texts as for ``--set``).
+    Bad input raises :class:`~fsmrac_cli.errors.ConfigError` with the CLI's message.
+
+    >>> from fsmrac_cli import api
+    >>> scenario = api.load("configs/challenge.yaml", {"duration": 5.0, "controller.sigma": 50})
+    >>> scenario.duration, scenario.controller.sigma, scenario.controller.label()
+    (5.0, 50.0, 'FS-MRAC (σ leakage)')
+    """
+    from .config import load_scenario
+
+    return load_scenario(Path(path), _override_texts(overrides))
+
+
+def to_dataset(run: dict):
+    """An ``xarray.Dataset`` from a run in the form :func:`~fsmrac_cli.storage.read_result`
+    returns: every signal over ``time``, ``weights`` over ``(time, basis)`` with the
+    basis labels as coordinate, each metric as a 0-d variable (so runs concatenate
+    along a new dimension), and the run's attributes (status, diverged_at, ...)."""
+    import numpy as np
+    import xarray as xr
+
+    from .simulation.result import METRICS, SIGNALS
+
+    signals = run["signals"]
+    time_units, time_name = SIGNALS["time"]
+    coords = {"time": ("time", signals["time"], {"units": time_units, "long_name": time_name})}
+    data = {}
+    for name, (units, long_name) in SIGNALS.items():
+        if name != "time" and name in signals:
+            data[name] = ("time", signals[name], {"units": units, "long_name": long_name})
+    if run.get("weights") is not None:
+        coords["basis"] = ("basis", list(run["basis"]), {"long_name": "basis function"})
+        data["weights"] = (("time", "basis"), run["weights"], {"units": "rad", "long_name": "adaptive weights W"})
+    for name, value in run["metrics"].items():
+        units, long_name = METRICS.get(name, ("", name))
+        data[name] = ((), np.asarray(value), {"units": units, "long_name": long_name})
+    attrs = {k: v for k, v in run["attrs"].items() if k in (
+        "name", "controller", "controller_label", "status", "diverged_at", "fsmrac_version", "output_dir",
+        "disturbance_seed", "noise_seed")}
+    attrs["config"] = run["config"]
+    return xr.Dataset(data, coords=coords, attrs=attrs)
+
+
+def simulate(scenario, overrides=None, progress: Optional[Callable[[float], None]] = None):
+    """Simulate a scenario (a :class:`Scenario` or a file path) in memory — nothing
+    is written — and return its ``xarray.Dataset`` (:func:`to_dataset`).
+
+    >>> ds = api.simulate("configs/challenge.yaml", {"duration": 2.0})
+    >>> ds.attrs["status"], ds.roll_angle.attrs["units"], ds.sizes["basis"], int(ds.steps)
+    ('ok', 'rad', 21, 20001)
+    >>> float(ds.time[-1]), ds.weights.sel(basis="cos1").dims
+    (2.0, ('time',))
+    """
+    from . import __version__
+    from .quantities import component_words
+    from .simulation import simulate as run
+
+    if not isinstance(scenario, Scenario):
+        scenario = load(scenario, overrides)
+    elif overrides:
+        raise ValueError("overrides apply to a scenario file; for a Scenario use scenario.model_copy(update=...)")
+    result = run(scenario, progress=progress)
+    return to_dataset({
+        "signals": result.signals, "weights": result.weights, "basis": list(result.basis_labels),
+        "metrics": result.metrics, "config": scenario.to_yaml(),
+        "attrs": {"name": scenario.name, "controller": scenario.controller.kind,
+                  "controller_label": component_words(scenario.controller), "status": result.status,
+                  "diverged_at": float("nan") if result.diverged_at is None else float(result.diverged_at),
+                  "fsmrac_version": __version__, **scenario.seeds()},
+    })
+
+
+def open_run(path):
+    """The ``xarray.Dataset`` of a run file written by ``fsmrac run`` or a sweep."""
+    from .storage import read_result
+
+    return to_dataset(read_result(Path(path)))
+
+
+def sweep(path, grid: Optional[dict] = None, seeds=None, overrides=None, out=None, workers: Optional[int] = None,
+          plots: bool = False):
+    """Run a sweep (a sweep file, or a scenario file with ``grid``) like ``fsmrac
+    sweep`` — resumable, one file per run under ``out`` — and return its cube, the
+    ``summary.nc`` Dataset loaded into memory. ``grid`` maps dotted keys to value
+    lists; ``seeds`` is a count, a list or ``"0:32"``."""
+    import json
+
+    import xarray as xr
+
+    from .sweep import load_sweep
+    from .sweep.run import run_sweep
+
+    axes = [f"{key}=" + ",".join(json.dumps(v) for v in values) for key, values in (grid or {}).items()]
+    seed_text = None if seeds is None else (json.dumps(list(seeds)) if isinstance(seeds, (list, tuple)) else str(seeds))
+    spec = load_sweep(Path(path), axes, seed_text, _override_texts(overrides), Path(out) if out else None)
+    run_sweep(spec, workers=workers, plots=plots)
+    with xr.open_dataset(spec.out / "summary.nc") as cube:
+        return cube.load()
 
 
 def design_summary(scenario: Scenario) -> dict:
