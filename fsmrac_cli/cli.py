@@ -494,7 +494,8 @@ def _sweep_margins(file, set_, workers, rms_factor, only, out, json_, no_progres
     figures = []
     for name in names:
         try:
-            figures.append(str(plot_sweep_margins(sweep, name, spec.out / f"{name}.png")))
+            figures.append(str(plot_sweep_margins(sweep, name, spec.out / f"{name}.png",
+                                                  spec.runs[0].scenario if spec.runs else None)))
         except ValueError:
             pass
     if json_:

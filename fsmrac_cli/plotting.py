@@ -111,16 +111,27 @@ def legend_outside(ax, **kwargs):
 
 def plain_log_ticks(axis, values: Optional[Sequence[float]] = None, factor: float = 1.0) -> None:
     """Plain numbers (``0.1``, ``3``, ``100``) on a log axis instead of ``3 × 10⁰``; with
-    ``values`` the ticks are exactly those (times ``factor`` in the labels)."""
-    from matplotlib.ticker import FixedLocator, FuncFormatter, NullFormatter, NullLocator
+    ``values`` the ticks are exactly those (times ``factor`` in the labels). A view
+    narrower than about a decade labels its minor ticks too, so it never goes bare."""
+    from matplotlib.ticker import FixedLocator, FuncFormatter, LogLocator, NullLocator
 
+    plain = FuncFormatter(lambda v, _: f"{v * factor:g}")
     if values is not None:
         ticks = sorted({float(v) for v in values})
         axis.set_major_locator(FixedLocator(ticks))
         axis.set_minor_locator(NullLocator())
-    else:
-        axis.set_minor_formatter(NullFormatter())
-    axis.set_major_formatter(FuncFormatter(lambda v, _: f"{v * factor:g}"))
+        axis.set_major_formatter(plain)
+        return
+
+    def minor(v, _):
+        low, high = sorted(axis.get_view_interval())
+        if low > 0 and high / low < 15.0:
+            return f"{v * factor:.2g}"
+        return ""
+
+    axis.set_major_formatter(plain)
+    axis.set_minor_locator(LogLocator(subs=(2.0, 3.0, 5.0)))
+    axis.set_minor_formatter(FuncFormatter(minor))
 
 
 #: Points per line at most: a figure is ~900 px wide, more points only cost time.

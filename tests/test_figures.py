@@ -34,8 +34,9 @@ def _legend_texts(fig) -> list[str]:
     return [t.get_text() for legend in legends for t in legend.get_texts()]
 
 
-def look(fig, categorical: tuple = ()) -> dict:
-    """Check one figure; return its labels and legend entries for specific asserts."""
+def look(fig, unitless: tuple = ()) -> dict:
+    """Check one figure; return its labels and legend entries for specific asserts.
+    ``unitless``: axis labels that are categories or dimensionless (no units)."""
     from matplotlib.backends.backend_agg import FigureCanvasAgg
 
     canvas = FigureCanvasAgg(fig)  # a saved figure is closed: give it a canvas again
@@ -57,7 +58,7 @@ def look(fig, categorical: tuple = ()) -> dict:
         assert xlabel or shares_x, f"axes without an x label (and no labelled shared x) in {report}"
         for label in (xlabel, ylabel):
             if label:
-                assert label in categorical or UNITS.search(label), f"no units in {label!r}"
+                assert label in unitless or UNITS.search(label), f"no units in {label!r}"
                 plain = _outside_math(label)
                 assert "_" not in plain and not re.search(r"[a-z]\.[a-z]", plain), f"raw key in {label!r}"
         # every line's data inside the axes' limits
@@ -79,7 +80,10 @@ def look(fig, categorical: tuple = ()) -> dict:
         # plain tick labels on log axes
         for axis, scale in ((ax.xaxis, ax.get_xscale()), (ax.yaxis, ax.get_yscale())):
             if scale == "log":
-                texts = [t.get_text() for t in axis.get_ticklabels() if t.get_text()]
+                low, high = sorted(axis.get_view_interval())
+                ticks = axis.get_major_ticks() + axis.get_minor_ticks()
+                texts = [t.label1.get_text() for t in ticks
+                         if t.label1.get_visible() and t.label1.get_text() and low <= t.get_loc() <= high]
                 assert texts or axis is ax.xaxis and not xlabel, "log axis without tick labels"
                 assert not any("10^" in t or "times" in t or "$" in t for t in texts), texts
     for text in report["legend"]:
@@ -257,7 +261,7 @@ def test_groups_figure(tmp_path):
     with recording() as figures:
         plot_sweep(rows, axes, tmp_path, scenario=make())
     (_, fig), = figures
-    report = look(fig, categorical=("controller",))
+    report = look(fig, unitless=("controller",))
     assert report["xlabels"] == ["controller"]
     assert f"{FS}: mean, 95 % interval" in report["legend"]
     assert "MFC: 6 of 6 runs diverged or failed" in report["legend"]
@@ -290,3 +294,28 @@ def test_analysis_figures(tmp_path):
     assert rejection["ylabels"] == ["|φ| / A (dB re 1 s²)"]
     assert f"{FS}, A = 100 rad/s²" in rejection["legend"] and "A = 1 rad/s²: diverged or failed" in rejection["legend"]
     assert reports["fig_4_2.png"]["legend"][:2] == ["f(t) = t", "T = 1 x window"]
+
+
+def test_margin_figure(tmp_path):
+    from fsmrac_cli.analysis.margins import plot_sweep_margins
+
+    points = []
+    for controller, words in (("mrac", "MRAC"), ("fsmrac(leakage=sigma)", FS)):
+        for gamma in (0.1, 1.0, 10.0, 100.0):
+            bracket = [2e-3 * gamma ** 0.2, None if gamma > 50 else 3e-3 * gamma ** 0.2]
+            points.append({"point": {"controller": controller, "controller.gamma": f"{gamma:g}"},
+                           "values": {"controller": {"kind": controller}, "controller.gamma": gamma},
+                           "words": {"controller": words, "controller.gamma": f"controller γ = {gamma:g}"},
+                           "margins": {"sample_time": {"label": "largest stable sample time", "unit": "s",
+                                                       "bracket": bracket}}})
+    points[0]["margins"] = {}
+    sweep = {"sweep": "gamma", "axes": ["controller", "controller.gamma"], "points": points}
+    with recording() as figures:
+        plot_sweep_margins(sweep, "sample_time", tmp_path / "sample_time.png", make(controller={"kind": "mrac"}))
+    (_, fig), = figures
+    report = look(fig, unitless=("controller γ",))
+    assert report["xlabels"] == ["controller γ"]
+    assert report["ylabels"] == ["largest stable sample time (ms)"]
+    assert "MRAC: nominal run not ok" in report["legend"] and "open bracket: no loss found" in report["legend"]
+    lines = {line.get_label(): line.get_color() for line in _data_axes(fig)[0].get_lines()}
+    assert lines[FS] == controller_color(FS)

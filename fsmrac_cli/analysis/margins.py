@@ -308,7 +308,10 @@ def measure_sweep_margins(spec, workers: Optional[int] = None, rms_factor: float
     try:
         for i, run in enumerate(spec.runs):
             report = measure_margins(run.scenario, workers, rms_factor, only, pool=pool)
-            points.append({"point": run.labels, "values": run.point, "seed": run.seed, **report})
+            from ..quantities import point_words
+
+            points.append({"point": run.labels, "values": run.point, "seed": run.seed,
+                           "words": {k: point_words(k, v, run.scenario) for k, v in run.point.items()}, **report})
             if progress:
                 progress(i + 1, len(spec.runs))
     finally:
@@ -316,51 +319,69 @@ def measure_sweep_margins(spec, workers: Optional[int] = None, rms_factor: float
     return {"sweep": spec.name, "axes": [axis.key for axis in spec.axes], "points": points}
 
 
-def plot_sweep_margins(sweep: dict, margin: str, path):
-    """Margin (bracket as a bar) against the first numeric axis, one line per other-axis combination."""
-    from ..plotting import _pyplot, _save
+def plot_sweep_margins(sweep: dict, margin: str, path, scenario=None):
+    """Margin (bracket as a bar) against the first numeric axis, one line per other-axis
+    combination (in words, coloured by controller); labels with units from the schema."""
+    from matplotlib.lines import Line2D
+
+    from ..plotting import _pyplot, _save, controller_color, legend_outside, math_label, plain_log_ticks
+    from ..quantities import Quantity, key_quantity
 
     axes = sweep["axes"]
     numeric = next((a for a in axes if all(isinstance(p["values"][a], (int, float)) for p in sweep["points"])), None)
     if numeric is None:
         raise ValueError("no numeric sweep axis to plot against")
     plt = _pyplot()
-    fig, ax = plt.subplots(figsize=(7, 4), layout="constrained")
+    fig, ax = plt.subplots(figsize=(8.5, 4), layout="constrained")
     groups: dict[str, list] = {}
+    colour_of: dict[str, str] = {}
     failed = []
+    name, unit = margin, ""
     for p in sweep["points"]:
-        label = ", ".join(f"{p['point'][a]}" for a in axes if a != numeric) or margin
+        words = p.get("words") or {}
+        others = [a for a in axes if a != numeric]
+        label = ", ".join(str(words.get(a, p["point"][a])) for a in others) or "nominal"
+        colour_of[label] = str(words.get(next((a for a in others if "." not in a), ""), label))
         m = p.get("margins", {}).get(margin)
         if m is None:
             failed.append((p["values"][numeric], label))
             continue
+        name, unit = m.get("label", margin), m["unit"]
         low, high = m["bracket"]
-        groups.setdefault(label, []).append((p["values"][numeric], low, high, m["unit"]))
-    unit = ""
+        groups.setdefault(label, []).append((p["values"][numeric], low, high))
+    quantity = Quantity(margin, name, unit)
+    brackets = [v for rows in groups.values() for r in rows for v in r[1:] if v is not None]
+    shown, factor = quantity.scale(brackets)
+    opened = False
     for label, rows in groups.items():
         rows.sort()
+        color = controller_color(colour_of[label])
         x = np.array([r[0] for r in rows], dtype=float)
-        low = np.array([np.nan if r[1] is None else r[1] for r in rows], dtype=float)
-        high = np.array([np.nan if r[2] is None else r[2] for r in rows], dtype=float)
-        unit = rows[0][3]
-        line, = ax.plot(x, low, "o-", label=label)
-        ax.vlines(x, low, high, color=line.get_color(), alpha=0.6)
+        low = np.array([np.nan if r[1] is None else r[1] for r in rows], dtype=float) * factor
+        high = np.array([np.nan if r[2] is None else r[2] for r in rows], dtype=float) * factor
+        ax.plot(x, low, "o-", color=color, label=label)
+        ax.vlines(x, low, high, color=color, alpha=0.6)
         open_ = np.isnan(high)
         if open_.any():
-            ax.plot(x[open_], low[open_], "^", color=line.get_color())
+            opened = True
+            ax.plot(x[open_], low[open_], "^", color=color)
     for x, label in failed:
-        ax.axvline(x, color="grey", ls=":", lw=1)
-        ax.annotate(f"{label}: nominal run not ok", (x, 0.02), xycoords=("data", "axes fraction"),
-                    rotation=90, fontsize=7, color="grey", va="bottom", ha="right")
+        ax.axvline(x, color="grey", ls=":", lw=1, label=f"{label}: nominal run not ok")
     values = [p["values"][numeric] for p in sweep["points"]]
+    xq = key_quantity(numeric, scenario)
     if min(values) > 0 and max(values) / min(values) > 10:
         ax.set_xscale("log")
+        plain_log_ticks(ax.xaxis, values)
     ax.set_yscale("log")
-    ax.set_xlabel(numeric)
-    ax.set_ylabel(f"{margin} ({unit}); bar = bracket, ^ = open")
-    ax.set_title(f"{sweep['sweep']}: {margin}", fontsize=10)
+    plain_log_ticks(ax.yaxis)
+    ax.plot([], [], color="black", alpha=0.6, label="bar: bracket (last stable, first lost)")
+    if opened:
+        ax.plot([], [], "^", color="black", label="open bracket: no loss found")
+    ax.set_xlabel(math_label(xq.label(values)))
+    ax.set_ylabel(math_label(f"{name} ({shown})" if shown else name))
+    ax.set_title(f"{sweep['sweep']}: {name}", fontsize=10)
     ax.grid(alpha=0.3, which="both")
-    ax.legend(fontsize=8)
+    legend_outside(ax)
     _save(fig, path)
     plt.close(fig)
     return path
