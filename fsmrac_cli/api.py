@@ -229,35 +229,52 @@ def component_keys(model: type) -> list[dict]:
     return keys
 
 
-def families() -> list[str]:
+def _families() -> dict:
+    """Family name (``update_rule`` for "update rule") -> (registry, default section):
+    the scenario's component sections first, then every other registry (basis
+    parts, update rules, ...) in the order they were created."""
     from .config import COMPONENTS
+    from .registry import FAMILIES
 
-    return list(COMPONENTS)
+    out = {name: (registry, default) for name, (registry, default) in COMPONENTS.items()}
+    listed = {id(registry) for registry, _ in out.values()}
+    for family, registry in FAMILIES.items():
+        if id(registry) not in listed:
+            out[family.replace(" ", "_")] = (registry, None)
+    return out
+
+
+def families() -> list[str]:
+    return list(_families())
 
 
 def components(family: Optional[str] = None) -> dict[str, list[dict]]:
     """Every registered component, by family (``plant``, ``actuator``, ``command``,
-    ``disturbance``, ``noise``, ``controller``): kind, title, summary, default and keys.
+    ``disturbance``, ``noise``, ``controller`` and the parts registries add): kind,
+    title, summary, whether it is the section's default, and its keys.
 
     >>> from fsmrac_cli import api
-    >>> [c["kind"] for c in api.components("controller")["controller"]]
-    ['fsmrac', 'mfc', 'mrac']
-    >>> gamma = next(k for k in api.components("controller")["controller"][0]["keys"] if k["key"] == "gamma")
+    >>> "fsmrac" in [c["kind"] for c in api.components("controller")["controller"]]
+    True
+    >>> fsmrac = next(c for c in api.components("controller")["controller"] if c["kind"] == "fsmrac")
+    >>> gamma = next(k for k in fsmrac["keys"] if k["key"] == "gamma")
     >>> gamma["type"], gamma["default"]
     ('float', 0.2)
     """
-    from .config import COMPONENTS
     from .errors import ConfigError
 
-    if family is not None and family not in COMPONENTS:
+    known = _families()
+    if family is not None:
+        family = family.replace(" ", "_").replace("-", "_")
+    if family is not None and family not in known:
         import difflib
 
-        close = difflib.get_close_matches(family, list(COMPONENTS), n=1)
+        close = difflib.get_close_matches(family, list(known), n=1)
         hint = f"did you mean {close[0]!r}? " if close else ""
         raise ConfigError(f"fsmrac list {family}: no such component family; {hint}"
-                          f"Fix: use one of {', '.join(COMPONENTS)}.")
+                          f"Fix: use one of {', '.join(known)}.")
     out = {}
-    for name, (registry, default) in COMPONENTS.items():
+    for name, (registry, default) in known.items():
         if family is not None and name != family:
             continue
         out[name] = [{"kind": spec.name, "title": spec.config_model.model_config.get("title") or spec.name,

@@ -647,7 +647,7 @@ def reproduce(
 
 @app.command("list")
 def list_components(
-    family: Annotated[Optional[str], typer.Argument(metavar="FAMILY", help="plant, actuator, command, disturbance, noise or controller (default: all).")] = None,
+    family: Annotated[Optional[str], typer.Argument(metavar="FAMILY", help="A component family: plant, actuator, command, disturbance, noise, controller, or one a registry adds (default: all).")] = None,
     json_: JsonFlag = False,
 ) -> None:
     """Every registered component with its keys, types, defaults, units and summary."""

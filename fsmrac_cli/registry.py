@@ -39,12 +39,17 @@ class ComponentSpec(Generic[T]):
     summary: str = ""
 
 
+#: every registry by family, in creation order: what ``fsmrac list`` shows
+FAMILIES: dict[str, "Registry"] = {}
+
+
 class Registry(Generic[T]):
     """A named family of components with "did you mean" lookups."""
 
     def __init__(self, family: str) -> None:
         self.family = family
         self._specs: dict[str, ComponentSpec[T]] = {}
+        FAMILIES.setdefault(family, self)
 
     def register(self, name: str, config_model: type, build: Callable[..., T], summary: str = "") -> None:
         if name in self._specs:

@@ -19,7 +19,7 @@ from typing import Callable, Optional
 import numpy as np
 
 from .config import load_scenario
-from .plotting import DEG, _pyplot, _save, _thin, compare_runs
+from .plotting import DEG, _pyplot, _save, _thin, compare_runs, legend_outside, math_label
 from .storage import check_writable, read_result
 
 HOLDS, FAILS, UNSURE = "holds", "does not hold", "cannot tell"
@@ -92,7 +92,7 @@ def _reference_step(path: Path, scenario) -> dict:
     ax.plot(t, step, color="tab:blue")
     ax.axhline(1.0, color="black", lw=0.8)
     ax.set_xlabel("time (s)")
-    ax.set_ylabel("reference roll angle / command")
+    ax.set_ylabel("reference roll angle per unit command")
     ax.set_title(f"reference model step response: overshoot {100 * overshoot:.1f} %, 10-90 % rise {rise:.2f} s",
                  fontsize=10)
     ax.grid(alpha=0.3)
@@ -108,10 +108,11 @@ def _signal_plot(runs: list[tuple[str, dict]], name: str, path: Path, title: str
         sig = _thin(run["signals"])[0]
         ax.plot(sig["time"], sig[name] * DEG, lw=1, label=label, color=["black", "tab:blue", "tab:green"][i % 3])
     ax.set_xlabel("time (s)")
-    ax.set_ylabel(ylabel)
+    ax.set_ylabel(math_label(ylabel))
     ax.set_title(title, fontsize=10)
+    ax.set_xlim(0.0, max(float(run["signals"]["time"][-1]) for _, run in runs))
     ax.grid(alpha=0.3)
-    ax.legend(fontsize=8)
+    legend_outside(ax)
     _save(fig, path)
     plt.close(fig)
     return path
@@ -433,7 +434,8 @@ class Reproduction:
         by = {(float(r["point"]["disturbance.corner"]), r["labels"]["controller"]): r for r in outcome.rows}
         runs = [(f"ex{i + 1}: corner {c:g} rad/s", read_result(Path(by[(c, "fsmrac(leakage=sigma)")]["file"])))
                 for i, c in enumerate((1.0, 3.0, 10.0))]
-        _signal_plot(runs, "gust", self._img("fig_4_12.png"), "gust variants ex1-ex3 (peak 15 deg)", "gust (deg)")
+        _signal_plot(runs, "gust", self._img("fig_4_12.png"), "gust variants ex1-ex3 (peak 15 deg)",
+                     "gust δ_ex, equivalent aileron (deg)")
         _overlay([(f"FS-MRAC, {label}", run) for label, run in runs], self._img("fig_4_13.png"),
                  "FS-MRAC (sigma) under ex1-ex3")
         table = [["gust corner (rad/s)", "FS-MRAC sigma", "MRAC", "MFC"]]

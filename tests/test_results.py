@@ -91,7 +91,10 @@ def test_list_components_from_the_registry():
     assert "second_order (default) - second-order aileron actuator (2.6)" in result.output
     assert "omega  float  50   rad/s  > 0  natural frequency" in result.output
     listing = json.loads(runner.invoke(app, ["list", "--json"]).output)
-    assert list(listing) == ["plant", "actuator", "command", "disturbance", "noise", "controller"]
+    assert list(listing)[:6] == ["plant", "actuator", "command", "disturbance", "noise", "controller"]
+    from fsmrac_cli.registry import FAMILIES
+
+    assert len(listing) == len(FAMILIES)  # every registry, none twice
     fsmrac = next(c for c in listing["controller"] if c["kind"] == "fsmrac")
     assert fsmrac["title"] == "FS-MRAC"
     T = next(k for k in fsmrac["keys"] if k["key"] == "T")
