@@ -1,0 +1,186 @@
+"""Pure-NumPy reference implementations of the update-law modifications
+(LITERATURE.md section 3), written for clarity, not speed, to test the compiled
+components against.
+
+Discrete-time semantics shared with the compiled rules (one update per
+controller sample ``dt``, ``beta`` and ``s = e' P B`` held over the sample):
+
+- leakage (sigma- and e-modification) ``W' = -lam W + gamma beta s`` is stepped
+  exactly: ``W+ = a W + c beta s``, ``a = exp(-lam dt)``,
+  ``c = gamma (1 - a) / lam`` (``gamma dt`` if ``lam = 0``);
+  e-modification has ``lam = gamma sigma_e |s|``, recomputed every sample;
+- projection: ``W+ = W + dt Proj(W, gamma beta s)``, then, if the step left the
+  ball ``|W| <= bound_max`` (the O(dt^2) overshoot of an Euler step along the
+  boundary), ``W+`` scaled back onto it;
+- dead zone: no update while ``|s| < threshold``;
+- concurrent learning: ``W+ = W + c beta s + dt gamma_cl sum_j beta_j eps_j``,
+  ``eps_j = Delta_j - W' beta_j`` with the current ``W``.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+
+# ---------------------------------------------------------------------------
+# projection operator
+# ---------------------------------------------------------------------------
+def projection_chowdhary(theta, y, bound: float, epsilon: float) -> np.ndarray:
+    """Chowdhary's ``projop.m``: ``f = (|t|^2 - tmax^2) / (eps tmax^2)``, ``grad f = 2 t / (eps tmax^2)``;
+    ``Proj = y`` if ``f < 0`` or ``grad f' y <= 0``, else ``y - grad f (grad f' y) f / |grad f|^2``.
+    ``f = 1`` on ``|theta| = bound sqrt(1 + eps)``."""
+    theta, y = np.asarray(theta, float), np.asarray(y, float)
+    f = (theta @ theta - bound**2) / (epsilon * bound**2)
+    grad = 2.0 * theta / (epsilon * bound**2)
+    if f < 0.0 or grad @ y <= 0.0:
+        return y.copy()
+    return y - grad * (grad @ y) * f / (grad @ grad)
+
+
+def projection_lavretsky(theta, y, bound: float, epsilon: float) -> np.ndarray:
+    """Lavretsky & Gibson's form: ``f = ((1 + eps) |t|^2 - tmax^2) / (eps tmax^2)``,
+    ``grad f = 2 (1 + eps) t / (eps tmax^2)``; same switching; ``f = 1`` on ``|theta| = bound``."""
+    theta, y = np.asarray(theta, float), np.asarray(y, float)
+    f = ((1.0 + epsilon) * (theta @ theta) - bound**2) / (epsilon * bound**2)
+    grad = 2.0 * (1.0 + epsilon) * theta / (epsilon * bound**2)
+    if f < 0.0 or grad @ y <= 0.0:
+        return y.copy()
+    return y - grad * (grad @ y) * f / (grad @ grad)
+
+
+def projection_radius(bound: float, epsilon: float, form: str) -> float:
+    """The norm ``f = 1`` sets: ``bound sqrt(1 + eps)`` (Chowdhary) or ``bound`` (Lavretsky)."""
+    return bound * math.sqrt(1.0 + epsilon) if form == "chowdhary" else bound
+
+
+def projection_step(w, beta, s, gamma, dt, bound, epsilon, form="chowdhary") -> np.ndarray:
+    operator = projection_chowdhary if form == "chowdhary" else projection_lavretsky
+    w_next = w + dt * operator(w, gamma * np.asarray(beta) * s, bound, epsilon)
+    radius = projection_radius(bound, epsilon, form)
+    norm = float(np.linalg.norm(w_next))
+    return w_next * (radius / norm) if norm > radius else w_next
+
+
+# ---------------------------------------------------------------------------
+# leakage, e-modification, dead zone
+# ---------------------------------------------------------------------------
+def leakage_step(w, beta, s, gamma, rate, dt) -> np.ndarray:
+    """Exact step of ``W' = -rate W + gamma beta s`` with ``beta s`` held."""
+    a = math.exp(-rate * dt)
+    c = gamma * (1.0 - a) / rate if rate > 0.0 else gamma * dt
+    return a * np.asarray(w) + c * (np.asarray(beta) * s)
+
+
+def e_modification_step(w, beta, s, gamma, sigma_e, dt, error_norm=None) -> np.ndarray:
+    """``W' = gamma (beta s - sigma_e |s| W)`` (Narendra & Annaswamy); ``error_norm`` in place of
+    ``|s|`` gives Chowdhary's variant (``|e|``)."""
+    size = abs(s) if error_norm is None else error_norm
+    return leakage_step(w, beta, s, gamma, gamma * sigma_e * size, dt)
+
+
+def dead_zone_step(w, beta, s, gamma, threshold, dt, measure=None) -> np.ndarray:
+    """No adaptation while ``|s|`` (or ``measure``, e.g. ``|e|``) is below ``threshold``."""
+    size = abs(s) if measure is None else measure
+    if size < threshold:
+        return np.asarray(w, float).copy()
+    return leakage_step(w, beta, s, gamma, 0.0, dt)
+
+
+# ---------------------------------------------------------------------------
+# concurrent learning
+# ---------------------------------------------------------------------------
+def sigma_min(stack: np.ndarray) -> float:
+    """Smallest singular value of the ``n_basis x size`` stack matrix (0 for an empty stack)."""
+    if stack.shape[1] == 0:
+        return 0.0
+    return float(np.linalg.svd(stack, compute_uv=False).min())
+
+
+class HistoryStack:
+    """Chowdhary & Johnson's history stack of ``(beta_j, Delta_j)``.
+
+    A candidate is recorded when the stack is empty or
+    ``|beta - beta_last| / |beta| >= threshold``; when the stack is full the
+    candidate replaces the point whose replacement gives the largest
+    ``sigma_min`` of the stack, if that beats the current one (else it is dropped).
+    """
+
+    def __init__(self, n_basis: int, max_size: int, threshold: float) -> None:
+        self.beta = np.zeros((n_basis, 0))
+        self.delta = np.zeros(0)
+        self.max_size, self.threshold = max_size, threshold
+        self.last = None
+
+    @property
+    def size(self) -> int:
+        return self.beta.shape[1]
+
+    def offer(self, beta, delta) -> bool:
+        beta = np.asarray(beta, float)
+        norm = float(np.linalg.norm(beta))
+        if self.max_size == 0 or norm == 0.0:
+            return False
+        if self.last is not None and np.linalg.norm(beta - self.last) / norm < self.threshold:
+            return False
+        self.last = beta.copy()
+        if self.size < self.max_size:
+            self.beta = np.column_stack([self.beta, beta])
+            self.delta = np.append(self.delta, delta)
+            return True
+        best, best_j = sigma_min(self.beta), -1
+        for j in range(self.size):
+            trial = self.beta.copy()
+            trial[:, j] = beta
+            value = sigma_min(trial)
+            if value > best:
+                best, best_j = value, j
+        if best_j < 0:
+            return False
+        self.beta[:, best_j] = beta
+        self.delta[best_j] = delta
+        return True
+
+    def gradient(self, w) -> np.ndarray:
+        """``sum_j beta_j eps_j``, ``eps_j = Delta_j - W' beta_j``."""
+        if self.size == 0:
+            return np.zeros(self.beta.shape[0])
+        eps = self.delta - self.beta.T @ np.asarray(w)
+        return self.beta @ eps
+
+
+class WindowEstimate:
+    """The target of ``uad`` at past samples from the measured roll rate: over a window
+    of ``m`` samples ending at sample ``k``,
+    ``Delta_hat = (p_k - p_{k-m}) / (m dt L) - mean_trap(u)`` (``Delta / L``) paired with
+    ``beta_bar = mean_trap(beta)`` (trapezoid means over the ``m + 1`` samples),
+    since ``p_k - p_{k-m} = int (L u + Delta) dt``. Candidates every ``m`` samples."""
+
+    def __init__(self, m: int, dt: float, effectiveness: float = 1.0) -> None:
+        self.m, self.dt, self.effectiveness = m, dt, effectiveness
+        self.count = 0
+        self.p_start = None
+        self.beta_sum = None
+        self.u_sum = 0.0
+
+    def sample(self, p, u, beta):
+        """Feed sample ``k``; return ``(beta_bar, Delta_hat)`` at a window end, else None."""
+        beta = np.asarray(beta, float)
+        if self.p_start is None:
+            self.p_start, self.beta_sum, self.u_sum, self.count = p, 0.5 * beta, 0.5 * u, 0
+            return None
+        self.count += 1
+        if self.count < self.m:
+            self.beta_sum = self.beta_sum + beta
+            self.u_sum += u
+            return None
+        beta_bar = (self.beta_sum + 0.5 * beta) / self.m
+        u_bar = (self.u_sum + 0.5 * u) / self.m
+        delta = (p - self.p_start) / (self.m * self.dt * self.effectiveness) - u_bar
+        self.p_start, self.beta_sum, self.u_sum, self.count = p, 0.5 * beta, 0.5 * u, 0
+        return beta_bar, delta
+
+
+def concurrent_learning_step(w, beta, s, gamma, gamma_cl, dt, stack: HistoryStack) -> np.ndarray:
+    return np.asarray(w) + gamma * dt * (np.asarray(beta) * s) + dt * gamma_cl * stack.gradient(w)
