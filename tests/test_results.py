@@ -65,8 +65,20 @@ def test_sweep_cube_opens_in_xarray(tmp_path):
     spec = load_sweep(CONFIGS / "challenge.yaml", ["actuator.omega=50.27,62.83", "sample_time=1e-4,1e-3",
                       "controller={kind: mfc},{kind: fsmrac, leakage: sigma}"], "0:2",
                       ["duration=1.0", "output.decimate=100"], tmp_path)
-    outcome = run_sweep(spec, workers=2, plots=False)
+    from fsmrac_cli.plotting import recording
+    from test_figures import look
+
+    with recording() as figures:
+        outcome = run_sweep(spec, workers=2)
     assert tmp_path / "summary.nc" in outcome.files
+    assert sorted(p.name for p, _ in figures) == ["map_actuator_omega_sample_time.png",
+                                                  "rms_error_deg_vs_actuator_omega.png", "rms_error_deg_vs_sample_time.png"]
+    for path, fig in figures:  # the real sweep path: words from the runs' scenarios
+        report = look(fig)
+        if path.name == "map_actuator_omega_sample_time.png":
+            assert report["titles"] == ["MFC", "FS-MRAC (σ leakage)"]
+        else:
+            assert any(text.endswith(", FS-MRAC (σ leakage)") for text in report["legend"]), report["legend"]
     with xr.open_dataset(tmp_path / "summary.nc") as cube:
         assert dict(cube.sizes) == {"actuator_omega": 2, "sample_time": 2, "controller": 2, "seed": 2}
         assert cube["actuator_omega"].attrs["units"] == "rad/s" and cube["sample_time"].attrs["units"] == "s"
