@@ -232,8 +232,9 @@ def plot_result(result, directory: Path, stem: str) -> list[Path]:
     mark_divergence(ax)
     finish(fig, [ax], "aileron")
 
-    true = (s["wing_rock"] + s["gust"]) * DEG
-    if weights is not None:
+    zero = np.zeros_like(t)
+    true = (s.get("wing_rock", zero) + s.get("gust", zero)) * DEG
+    if weights is not None and "adaptive_input" in s:
         fig, axes = figure(2, [2, 1], height=5.0)
         estimate = s["adaptive_input"] * DEG
         # the estimate wide and light underneath, the truth thin and dark on top: both stay visible

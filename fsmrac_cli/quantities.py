@@ -138,7 +138,7 @@ def signal_quantity(name: str) -> Quantity:
 
 
 def metric_quantity(name: str) -> Quantity:
-    """A run metric from :data:`~fsmrac_cli.simulation.result.METRICS`."""
+    """A run metric from the declared list (:data:`~fsmrac_cli.simulation.result.METRICS`)."""
     from .simulation.result import METRICS
 
     units, long_name = METRICS.get(name, ("", name.replace("_", " ")))

@@ -77,6 +77,15 @@ def look(fig, unitless: tuple = ()) -> dict:
                 v = path.vertices[np.all(np.isfinite(path.vertices), axis=1)]
                 if len(v):
                     assert v[:, 1].min() >= y0 - 1e-9 * abs(y0) and v[:, 1].max() <= y1 + 1e-9 * abs(y1)
+        # tick labels never run into each other
+        for axis in (ax.xaxis, ax.yaxis):
+            low, high = sorted(axis.get_view_interval())
+            boxes_ = [t.label1.get_window_extent(renderer) for t in axis.get_major_ticks() + axis.get_minor_ticks()
+                      if t.label1.get_visible() and t.label1.get_text() and low <= t.get_loc() <= high]
+            for i, a in enumerate(boxes_):
+                for b in boxes_[i + 1:]:
+                    overlap = min(a.x1, b.x1) - max(a.x0, b.x0), min(a.y1, b.y1) - max(a.y0, b.y0)
+                    assert min(overlap) <= 0.5, f"tick labels overlap on {ax.get_xlabel() or ax.get_ylabel()!r}"
         # plain tick labels on log axes
         for axis, scale in ((ax.xaxis, ax.get_xscale()), (ax.yaxis, ax.get_yscale())):
             if scale == "log":
@@ -241,6 +250,16 @@ def test_sweep_figures(tmp_path):
     mapped = reports["map_actuator_omega_sample_time.png"]
     assert mapped["legend"] == ["diverged or failed (any seed)"] and mapped["titles"] == ["MFC", FS]
     assert mapped["xlabels"] == ["actuator $ω_{c}$ (rad/s)"] * 2 and mapped["ylabels"] == ["sample time (ms)"] * 2
+
+
+def test_many_axis_values_keep_their_tick_labels_apart(tmp_path):
+    values = (12.57, 18.85, 25.13, 31.42, 37.7, 50.27, 62.83, 94.25, 125.66)
+    rows = [{"point": {"actuator.omega": w}, "labels": {"actuator.omega": f"{w:g}"}, "words": {}, "seed": None,
+             "status": "ok", "rms_error_deg": 1.0 + 0.01 * w} for w in values]
+    with recording() as figures:
+        plot_sweep(rows, [Axis("actuator.omega", values)], tmp_path, scenario=make())
+    (_, fig), = figures
+    look(fig)
 
 
 def test_bands_only_with_enough_seeds(tmp_path):

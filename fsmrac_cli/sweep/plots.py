@@ -136,11 +136,13 @@ def _metric_vs_axis(rows, axis, others, out_dir, metric, scenario) -> Path:
                     ms=9, mew=2, transform=ax.get_xaxis_transform(), clip_on=False,
                     label=f"{label}: ✕ diverged or failed ({failed} of {total} runs)")
     values = [float(v) for v in axis.values]
-    if min(values) > 0 and max(values) / min(values) > 20:
+    if min(values) > 0 and max(values) / min(values) >= 8:
         ax.set_xscale("log")
         plain_log_ticks(ax.xaxis, values, factor)
     else:
         ax.set_xticks(sorted(set(values)), [f"{v * factor:g}" for v in sorted(set(values))])
+    if len(set(values)) > 6:  # many values: slanted labels do not run into each other
+        ax.tick_params(axis="x", labelrotation=45, labelsize=8)
     data_lines = [line for line in ax.get_lines() if line.get_marker() != "x"]
     ys = np.concatenate([np.asarray(line.get_ydata(), dtype=float) for line in data_lines]) if data_lines else np.array([])
     if log_y:
