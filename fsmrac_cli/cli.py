@@ -7,6 +7,7 @@ inside the commands that need them, so ``fsmrac --help`` stays fast.
 
 from __future__ import annotations
 
+import contextlib
 import json
 import math
 import sys
@@ -43,6 +44,39 @@ JsonFlag = Annotated[bool, typer.Option("--json", help="Print a JSON object inst
 def _fail(message: str, code: int = 2) -> None:
     typer.echo(f"error: {message}", err=True)
     raise typer.Exit(code)
+
+
+@contextlib.contextmanager
+def _guard(label: str, created: Optional[Path] = None):
+    """Every failure after validation ends as one message and exit 2, never a traceback;
+    ``created`` (a directory this command made) is removed again if it stayed empty."""
+    from .config import short
+    from .errors import FsmracError
+
+    existed = created is None or created.exists()
+    try:
+        yield
+    except (FsmracError, MemoryError, ValueError, ArithmeticError, OSError) as exc:
+        if not existed:
+            with contextlib.suppress(OSError):
+                created.rmdir()
+        if isinstance(exc, FsmracError):
+            _fail(str(exc))
+        if isinstance(exc, MemoryError):
+            _fail(f"{label}: out of memory. Fix: lower limits.memory_mb so that validation refuses such runs, "
+                  "raise output.decimate or shorten duration.")
+        text = str(exc) if len(str(exc)) <= 160 else str(exc)[:160] + "..."
+        _fail(f"{label}: failed after validation ({type(exc).__name__}: {text}). Fix: this input passed every check "
+              "but cannot be run; check its extreme values (and please report it).")
+
+
+def _footprint_text(scenario, file: Optional[Path] = None) -> str:
+    from .config import footprint, size_text
+
+    f = footprint(scenario)
+    where = f" to {file}" if file is not None else ""
+    return (f"{f['steps']:.0f} plant steps; keeps {f['rows']} rows x {f['columns']} columns "
+            f"(about {size_text(f['memory_bytes'])} in memory) and writes about {size_text(f['file_bytes'])}{where}")
 
 
 def _load(path: Path, overrides=None):
@@ -98,14 +132,15 @@ def run(
 ) -> None:
     """Simulate one scenario; write HDF5 traces and plots; print the metrics."""
     from .api import run_scenario
-    from .errors import OutputError
 
     scenario = _load(file, set_)
+    directory = out if out is not None else scenario.output_dir
+    if not json_:
+        typer.echo(f"{scenario.name}: {_footprint_text(scenario, directory / f'{scenario.name}.h5')}", err=True)
     progress = _Progress(f"simulating {scenario.name}", not no_progress and not json_)
     try:
-        output = run_scenario(scenario, out, plots=False if no_plots else None, progress=progress)
-    except OutputError as exc:
-        _fail(str(exc))
+        with _guard(f"{file}: run", created=directory):
+            output = run_scenario(scenario, out, plots=False if no_plots else None, progress=progress)
     finally:
         progress.close()
     result = output.result
@@ -138,20 +173,28 @@ def run(
 
 
 @app.command()
-def validate(files: Annotated[List[Path], typer.Argument(help="Scenario YAML files.")]) -> None:
-    """Check scenario files without running them."""
-    from .config import load_scenario
+def validate(
+    files: Annotated[List[Path], typer.Argument(help="Scenario or sweep YAML files.")],
+    set_: SetOption = None,
+) -> None:
+    """Check scenario and sweep files without running them (every check run, design, sweep make first)."""
+    from .config import _read_yaml, load_scenario
     from .errors import ConfigError
+    from .sweep.spec import is_sweep_file, load_sweep
 
     bad = 0
     for path in files:
         try:
-            scenario = load_scenario(path)
+            if is_sweep_file(_read_yaml(path, path)):
+                spec = load_sweep(path, overrides=set_)
+                typer.echo(f"ok: {path} (sweep {spec.name}: {len(spec.runs)} runs into {spec.out})")
+                continue
+            scenario = load_scenario(path, set_ or [])
         except ConfigError as exc:
             bad += 1
             typer.echo(f"error: {exc}", err=True)
         else:
-            typer.echo(f"ok: {path} ({scenario.name}, {scenario.controller.kind})")
+            typer.echo(f"ok: {path} ({scenario.name}, {scenario.controller.kind}; {_footprint_text(scenario)})")
     raise typer.Exit(2 if bad else 0)
 
 
@@ -164,7 +207,9 @@ def design(
     """Print the controller design computed from the scenario (Kr, K, P, PB, ...)."""
     from .api import design_summary
 
-    summary = design_summary(_load(file, set_))
+    scenario = _load(file, set_)
+    with _guard(f"{file}: design"):
+        summary = design_summary(scenario)
     if json_:
         typer.echo(json.dumps(summary, indent=2))
         return
@@ -253,23 +298,25 @@ def sweep(
     workers: Annotated[Optional[int], typer.Option("--workers", min=1, help="Local worker processes (default: all cores).")] = None,
     scheduler: Annotated[Optional[str], typer.Option("--scheduler", help="Dask scheduler address tcp://HOST:PORT.")] = None,
     out: Annotated[Optional[Path], typer.Option("--out", help="Sweep directory (default results/sweeps/<name>).")] = None,
+    max_runs: Annotated[Optional[int], typer.Option("--max-runs", min=1, help="Refuse sweeps of more runs (default 10000).")] = None,
     no_plots: Annotated[bool, typer.Option("--no-plots", help="Do not draw the sweep plots.")] = False,
     json_: JsonFlag = False,
     no_progress: NoProgress = False,
 ) -> None:
     """Run a grid of scenarios (Cartesian product of axes x seeds) in parallel, resumably."""
     from .errors import ConfigError, OutputError
-    from .sweep import load_sweep
     from .sweep.run import run_sweep
+    from .sweep.spec import load_sweep
 
     try:
-        spec = load_sweep(file, grid, seeds, set_, out)
+        spec = load_sweep(file, grid, seeds, set_, out, max_runs=max_runs)
     except ConfigError as exc:
         _fail(str(exc))
     counter = _Counter(f"sweep {spec.name}", not no_progress and not json_)
     try:
         outcome = run_sweep(spec, workers=workers, scheduler=scheduler, progress=counter, plots=not no_plots)
     except (OutputError, ConfigError) as exc:
+        counter.close()
         _fail(str(exc))
     except KeyboardInterrupt:
         counter.close()
@@ -405,6 +452,17 @@ def analyze(
 
     scenario = _load(file, set_)
     directory = out or Path("results") / "analysis" / scenario.name
+    run_data = None
+    if run_file is not None:  # read and check the run before anything is written
+        try:
+            run_data = read_result(run_file)
+        except (OSError, KeyError, ValueError) as exc:
+            _fail(f"{run_file}: not a readable fsmrac run file ({type(exc).__name__}). "
+                  "Fix: pass a .h5 written by 'fsmrac run'.")
+        ran = run_data["attrs"].get("controller")
+        if ran != scenario.controller.kind:
+            _fail(f"{run_file}: --run: a run of controller {ran!r}, but {file} has controller "
+                  f"{scenario.controller.kind!r}. Fix: pass a run of this scenario (fsmrac run {file}).")
     try:
         check_writable(directory)
     except OutputError as exc:
@@ -426,10 +484,8 @@ def analyze(
         from .analysis.bounds import lyapunov_bounds
 
         try:
-            report["lyapunov_bounds"] = lyapunov_bounds(read_result(run_file))
-        except (OSError, KeyError) as exc:
-            _fail(f"{run_file}: not a readable fsmrac run file ({exc}). Fix: pass a .h5 written by 'fsmrac run'.")
-        except ValueError as exc:
+            report["lyapunov_bounds"] = lyapunov_bounds(run_data)
+        except (KeyError, ValueError) as exc:
             _fail(f"{run_file}: {exc}. Fix: pass a run of an fsmrac scenario.")
     if json_:
         typer.echo(json.dumps(_jsonable(report), indent=2))
@@ -447,19 +503,28 @@ def rejection(
 ) -> None:
     """Empirical disturbance rejection (section 4.5, Figure 4.11) against the MFC's analytic magnitude."""
     from .analysis.rejection import AMPLITUDES, FREQUENCIES, plot_rejection, run_rejection, write_table
-    from .errors import OutputError
+    from .errors import ConfigError, OutputError
 
     scenario = _load(file, set_)
     directory = out or Path("results") / "rejection" / scenario.name
     counter = _Counter("rejection", not no_progress)
     done = []
+    existed = directory.exists()
     try:
         rows = run_rejection(scenario, directory, workers=workers,
                              progress=lambda k, r: (done.append(k), counter(len(done), len(FREQUENCIES) * len(AMPLITUDES))))
-    except OutputError as exc:
+    except (OutputError, ConfigError) as exc:
         _fail(str(exc))
     finally:
         counter.close()
+    failed = [r for r in rows if r["status"] == "failed"]
+    if len(failed) == len(rows):
+        if not existed:  # nothing was written but the empty run directory
+            for empty in (directory / "runs", directory):
+                with contextlib.suppress(OSError):
+                    empty.rmdir()
+        _fail(f"{file}: rejection: every one of the {len(rows)} runs failed, no table or figure written "
+              f"(first: {failed[0].get('message', '')[:160]}). Fix: check the scenario with 'fsmrac run {file}'.", 1)
     table = write_table(rows, directory / "rejection.csv")
     figure = plot_rejection(rows, scenario, directory / "fig_4_11.png",
                             f"disturbance rejection, {scenario.name} ({scenario.controller.kind})")
@@ -471,6 +536,9 @@ def rejection(
                                         for a in AMPLITUDES] + [f"{cells[AMPLITUDES[0]]['mfc_analytic_db']:.4g}"])
     _metrics_table(f"rejection: {scenario.name} ({scenario.controller.kind})", header, body)
     typer.echo(f"wrote {table} and {figure}")
+    if failed:
+        typer.echo(f"{len(failed)} of {len(rows)} runs failed (status failed in the table)", err=True)
+    raise typer.Exit(1 if failed else 0)
 
 
 @app.command()
@@ -484,8 +552,8 @@ def fourier(
     from .errors import OutputError
     from .storage import check_writable
 
-    if not window > 0:
-        _fail(f"--window: must be > 0, got {window}. Fix: e.g. --window 50")
+    if not (math.isfinite(window) and 0 < window <= 1e6):
+        _fail(f"--window: must be a finite number of seconds in (0, 1e6], got {window}. Fix: e.g. --window 50")
     try:
         check_writable(out)
     except OutputError as exc:
@@ -504,7 +572,8 @@ def fourier(
 
 @app.command()
 def reproduce(
-    out: Annotated[Path, typer.Option("--out", help="Report directory.")] = Path("results/reproduction"),
+    out: Annotated[Optional[Path], typer.Option("--out", help="Report directory (default results/reproduction, "
+                                                "with --quick results/reproduction-quick).")] = None,
     quick: Annotated[bool, typer.Option("--quick", help="Reduced grids, no Monte Carlo (CI: under a minute).")] = False,
     workers: Annotated[Optional[int], typer.Option("--workers", min=1, help="Worker processes (default: all cores).")] = None,
     no_progress: NoProgress = False,
@@ -513,6 +582,8 @@ def reproduce(
     from .errors import OutputError
     from .reproduce import reproduce as run_reproduction
 
+    if out is None:  # a quick report never overwrites the committed full one by default
+        out = Path("results/reproduction-quick" if quick else "results/reproduction")
     log = (lambda message: None) if no_progress else (lambda message: typer.echo(message, err=True))
     try:
         path, sections = run_reproduction(out, quick=quick, workers=workers, log=log)

@@ -10,12 +10,19 @@ text names the file, the field path, the value and the fix.
 
 from __future__ import annotations
 
+import codecs
 import copy
+import errno
+import math
+import os
+import re
+import reprlib
+import stat
 from pathlib import Path
 from typing import Any, Literal, Optional
 
 import yaml
-from pydantic import BaseModel, Field, ValidationError, model_validator
+from pydantic import BaseModel, Field, ValidationError, field_validator, model_validator
 
 from .controllers import CONTROLLERS
 from .errors import ConfigError, UnknownComponentError
@@ -51,6 +58,26 @@ class OutputConfig(Section):
     dir: Optional[str] = None
     plots: bool = True
     decimate: int = Field(10, ge=1, description="store every k-th plant step; metrics use every step")
+
+    @field_validator("dir")
+    @classmethod
+    def _path(cls, value):
+        if value is None:
+            return value
+        if "\0" in value or not value.strip():
+            raise ValueError("output.dir: must be a directory name (no NUL byte, not empty); fix: e.g. results/try")
+        if len(value.encode()) > 1024 or any(len(part.encode()) > 255 for part in value.split("/")):
+            raise ValueError(f"output.dir: {short(value)} is longer than the file system allows (1024 bytes, "
+                             "255 per name); fix: use a shorter directory name")
+        return value
+
+
+class LimitsConfig(Section):
+    """Resource guards checked before a run starts (README, Bad input). They bound
+    what a run may allocate, not what it computes: raise them with ``--set``."""
+
+    memory_mb: float = Field(2048.0, gt=0, description="MiB a run may hold: traces kept plus tabulated signals")
+    steps: int = Field(10**9, ge=1, description="plant steps of one run")
 
 
 class SimulationConfig(Section):
@@ -103,7 +130,7 @@ class Expectations(Section):
 class Scenario(Section):
     """One resolved scenario. SI units; a field in degrees says so in its name."""
 
-    name: str = Field(pattern=r"^[A-Za-z0-9_.\-]+$")
+    name: str = Field(pattern=r"^[A-Za-z0-9_.\-]+$", max_length=100)
     description: str = ""
     duration: float = Field(50.0, gt=0, description="s")
     plant_step: float = Field(1.0e-4, gt=0, description="s, fixed RK4 step")
@@ -118,20 +145,47 @@ class Scenario(Section):
     output: OutputConfig = OutputConfig()
     simulation: SimulationConfig = SimulationConfig()
     expect: Optional[Expectations] = None
+    limits: LimitsConfig = LimitsConfig()
 
     @model_validator(mode="after")
     def _steps(self):
-        ratio = self.sample_time / self.plant_step
-        if ratio < 1.0 - 1e-9 or abs(ratio - round(ratio)) > 1e-9 * ratio:
+        """Step relations, in float arithmetic that cannot overflow."""
+        h = self.plant_step
+        steps = self.duration / h
+        if not steps <= self.limits.steps:
             raise ValueError(
-                f"sample_time: must be an integer multiple of plant_step ({self.plant_step:g} s), got "
-                f"{self.sample_time:g} s; fix: use e.g. {max(1, round(ratio)) * self.plant_step:g}"
+                f"duration: {self.duration:g} s at plant_step {h:g} s is {steps:.3g} plant steps, more than "
+                f"limits.steps ({self.limits.steps:g}); fix: shorten duration, raise plant_step, or raise the limit "
+                f"with --set limits.steps=N"
             )
-        steps = self.duration / self.plant_step
+        if steps < 1.0 - 1e-9:
+            raise ValueError(
+                f"duration: {self.duration:g} s is shorter than one plant_step ({h:g} s); fix: use e.g. {h:g} or more"
+            )
         if abs(steps - round(steps)) > 1e-9 * steps:
             raise ValueError(
-                f"duration: must be an integer multiple of plant_step ({self.plant_step:g} s), got "
-                f"{self.duration:g} s; fix: use e.g. {round(steps) * self.plant_step:g}"
+                f"duration: must be an integer multiple of plant_step ({h:g} s), got "
+                f"{self.duration:g} s; fix: use e.g. {max(1, round(steps)) * h:g}"
+            )
+        ratio = self.sample_time / h
+        if ratio > steps * (1.0 + 1e-9):
+            raise ValueError(
+                f"sample_time: {self.sample_time:g} s is longer than the run ({self.duration:g} s): the controller "
+                f"would act once; fix: use a sample_time of at most duration, e.g. {h:g}"
+            )
+        if ratio < 1.0 - 1e-9 or abs(ratio - round(ratio)) > 1e-9 * ratio:
+            raise ValueError(
+                f"sample_time: must be an integer multiple of plant_step ({h:g} s), got "
+                f"{self.sample_time:g} s; fix: use e.g. {max(1, round(ratio)) * h:g}"
+            )
+        nyquist = math.pi / self.sample_time
+        omega, zeta = self.reference.omega, self.reference.zeta
+        fastest = omega * (zeta + math.sqrt(zeta * zeta - 1.0) if zeta > 1.0 else 1.0)  # rad/s, poles of (2.10)
+        if not (omega >= 1e-6 and fastest < nyquist):
+            raise ValueError(
+                f"reference.omega, reference.zeta: the reference poles ({omega:g} rad/s, damping {zeta:g}; fastest "
+                f"{fastest:.4g} rad/s) must lie in [1e-06, pi / sample_time = {nyquist:.4g}) rad/s for a sampled "
+                "reference model to mean something; fix: use e.g. omega 0.4, zeta 0.707"
             )
         return self
 
@@ -160,7 +214,7 @@ class Scenario(Section):
         import json
 
         data = self.to_dict()
-        for key in ("name", "description", "expect"):
+        for key in ("name", "description", "expect", "limits"):
             data.pop(key, None)
         data["output"] = {"decimate": data["output"]["decimate"]}
         return hashlib.sha256(json.dumps(data, sort_keys=True).encode()).hexdigest()
@@ -175,31 +229,220 @@ class Scenario(Section):
 
 
 # ---------------------------------------------------------------------------
-# reading files
+# reading files safely
 # ---------------------------------------------------------------------------
-def _read_yaml(path: Path, top: Path) -> dict:
+#: Limits on what is read (README, Bad input). Scenario files are small: these
+#: are far above any real one and far below what would hurt the machine.
+MAX_FILE_BYTES = 1 << 20          # one file
+MAX_DEPTH = 32                    # nesting of mappings and lists
+MAX_VALUES = 100_000              # values in a document, aliases expanded
+MAX_EXTENDS = 16                  # files in one extends: chain
+MAX_SHOWN = 80                    # characters of a value quoted in a message
+
+_SHORT = reprlib.Repr()
+_SHORT.maxlevel, _SHORT.maxdict, _SHORT.maxlist, _SHORT.maxtuple = 3, 6, 6, 6
+_SHORT.maxstring, _SHORT.maxother, _SHORT.maxlong = MAX_SHOWN, MAX_SHOWN, MAX_SHOWN
+
+
+def short(value: Any) -> str:
+    """``repr(value)`` cut to about :data:`MAX_SHOWN` characters (bounded work for any value)."""
+    text = _SHORT.repr(value)
+    return text if len(text) <= 2 * MAX_SHOWN else text[: 2 * MAX_SHOWN] + "..."
+
+
+_BaseLoader = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+
+
+class _Loader(_BaseLoader):
+    """Safe loader that rejects duplicate keys and reads ``1e-4`` as a number (YAML 1.2)."""
+
+    def construct_mapping(self, node, deep=False):
+        seen: dict = {}
+        for key_node, _ in node.value:
+            if isinstance(key_node, yaml.ScalarNode) and key_node.tag != "tag:yaml.org,2002:merge":
+                ident = (key_node.tag, key_node.value)
+                if ident in seen:
+                    raise yaml.constructor.ConstructorError(
+                        None, None, f"duplicate key {short(key_node.value)} (first at line {seen[ident].line + 1})",
+                        key_node.start_mark)
+                seen[ident] = key_node.start_mark
+        return super().construct_mapping(node, deep)
+
+
+_Loader.add_implicit_resolver(
+    "tag:yaml.org,2002:float",
+    re.compile(r"^[-+]?(?:[0-9][0-9_]*(?:\.[0-9_]*)?|\.[0-9_]+)[eE][-+]?[0-9]+$"),
+    list("-+.0123456789"),
+)
+
+
+def _children(node) -> list:
+    if isinstance(node, yaml.MappingNode):
+        return [n for pair in node.value for n in pair]
+    if isinstance(node, yaml.SequenceNode):
+        return list(node.value)
+    return []
+
+
+def _check_expansion(root, where: str) -> None:
+    """Bound depth and size with aliases expanded (billion laughs), and reject cycles."""
+    size: dict[int, int] = {}
+    height: dict[int, int] = {}
+    on_path: set[int] = set()
+    stack = [(root, False)]
+    while stack:
+        node, done = stack.pop()
+        key = id(node)
+        if done:
+            on_path.discard(key)
+            kids = _children(node)
+            size[key] = 1 + sum(size[id(k)] for k in kids)
+            height[key] = 1 + max((height[id(k)] for k in kids), default=0)
+            if size[key] > MAX_VALUES:
+                raise ConfigError(
+                    f"{where}: line {node.start_mark.line + 1}: aliases expand to more than {MAX_VALUES} values "
+                    "(a YAML alias bomb?). Fix: write the values out; scenario files need no aliases.")
+            if height[key] > MAX_DEPTH:
+                raise ConfigError(
+                    f"{where}: line {node.start_mark.line + 1}: nested deeper than {MAX_DEPTH} levels "
+                    "(aliases expanded). Fix: flatten the structure; scenario files nest 3 levels.")
+            continue
+        if key in size:
+            continue
+        if key in on_path:
+            raise ConfigError(f"{where}: line {node.start_mark.line + 1}: an alias refers to itself (a recursive "
+                              "structure). Fix: remove the alias.")
+        on_path.add(key)
+        stack.append((node, True))
+        stack.extend((k, False) for k in _children(node) if id(k) not in size)
+
+
+def parse_yaml(text: str, where: str) -> Any:
+    """YAML text -> Python data, with bounded depth and alias expansion and no duplicate keys."""
     try:
-        text = path.read_text()
-    except FileNotFoundError:
-        where = "" if path == top else f" (extended from {top})"
-        raise ConfigError(f"{path}: no such file{where}. Fix: check the path and the file name.") from None
-    except OSError as exc:
-        raise ConfigError(f"{path}: cannot be read ({exc.strerror}). Fix: check the path and its permissions.") from None
-    try:
-        data = yaml.safe_load(text)
+        depth = 0
+        for event in yaml.parse(text, Loader=_BaseLoader):
+            if isinstance(event, (yaml.MappingStartEvent, yaml.SequenceStartEvent)):
+                depth += 1
+                if depth > MAX_DEPTH:
+                    raise ConfigError(
+                        f"{where}: line {event.start_mark.line + 1}: nested deeper than {MAX_DEPTH} levels. "
+                        "Fix: flatten the structure; scenario files nest 3 levels.")
+            elif isinstance(event, (yaml.MappingEndEvent, yaml.SequenceEndEvent)):
+                depth -= 1
+        loader = _Loader(text)
+        try:
+            node = loader.get_single_node()
+            if node is None:
+                return None
+            _check_expansion(node, where)
+            return loader.construct_document(node)
+        finally:
+            loader.dispose()
+    except ConfigError:
+        raise
+    except (ValueError, OverflowError) as exc:  # e.g. a whole number of more than 4300 digits
+        raise ConfigError(f"{where}: a value cannot be read ({short(str(exc))[1:-1]}). Fix: write a number that "
+                          "fits in 64 bits (e.g. 1e300 for a large float).") from None
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
-        where = f"line {mark.line + 1}, column {mark.column + 1}: " if mark else ""
+        if mark is None and getattr(exc, "position", None) is not None:  # a reader error
+            line = text.count("\n", 0, exc.position) + 1
+            column = exc.position - (text.rfind("\n", 0, exc.position) + 1) + 1
+            where_text = f"line {line}, column {column}: "
+        else:
+            where_text = f"line {mark.line + 1}, column {mark.column + 1}: " if mark else ""
         problem = getattr(exc, "problem", None) or str(exc)
+        character = getattr(exc, "character", None)
+        if character is not None and getattr(exc, "position", None) is not None:
+            code = character if isinstance(character, int) else ord(character[:1] or "\0")
+            problem = f"character {code:#x} is not allowed in YAML"
+        if "tag" in problem and "constructor" in problem:
+            problem += "; tags (!!python/..., !custom) are not accepted"
         raise ConfigError(
-            f"{path}: {where}malformed YAML ({problem}). Fix: correct the YAML syntax there "
-            "(indentation, a missing ':' or an unclosed bracket or quote)."
+            f"{where}: {where_text}malformed YAML ({problem if len(problem) <= 3 * MAX_SHOWN else problem[:3 * MAX_SHOWN] + '...'}). "
+            "Fix: correct the YAML syntax there (indentation, a missing ':', an unclosed bracket or quote, "
+            "a duplicate key)."
         ) from None
+
+
+def _kind_of(mode: int) -> str:
+    for test, name in ((stat.S_ISDIR, "a directory"), (stat.S_ISFIFO, "a named pipe (FIFO)"),
+                       (stat.S_ISCHR, "a character device"), (stat.S_ISBLK, "a block device"),
+                       (stat.S_ISSOCK, "a socket")):
+        if test(mode):
+            return name
+    return "not a regular file"
+
+
+def read_text(path: Path, top: Optional[Path] = None) -> str:
+    """The UTF-8 text of a regular file of at most :data:`MAX_FILE_BYTES`; every failure a ConfigError."""
+    top = top or path
+    shown = short(str(path))[1:-1]
+    extended = "" if path == top else f" (extended from {top})"
+    try:
+        info = os.stat(path)
+    except FileNotFoundError:
+        dangling = os.path.islink(path)
+        raise ConfigError(f"{shown}: {'a symbolic link to a missing file' if dangling else 'no such file'}{extended}. "
+                          "Fix: check the path and the file name.") from None
+    except (OSError, ValueError) as exc:
+        reason = {errno.ELOOP: "a loop of symbolic links", errno.ENAMETOOLONG: "the name is too long",
+                  errno.ENOTDIR: "a part of the path is not a directory"}.get(getattr(exc, "errno", None))
+        reason = reason or ("the name contains a NUL byte" if isinstance(exc, ValueError) else exc.strerror)
+        raise ConfigError(f"{shown}: cannot be read ({reason}){extended}. Fix: check the path.") from None
+    if not stat.S_ISREG(info.st_mode):
+        raise ConfigError(f"{shown}: is {_kind_of(info.st_mode)}, not a regular file{extended}. "
+                          "Fix: pass a scenario YAML file.")
+    if info.st_size > MAX_FILE_BYTES:
+        raise ConfigError(f"{shown}: is {info.st_size} bytes, more than the {MAX_FILE_BYTES} bytes a scenario file "
+                          f"may have{extended}. Fix: pass a scenario YAML file (they are a few hundred bytes).")
+    try:
+        with open(path, "rb") as f:
+            data = f.read(MAX_FILE_BYTES + 1)
+    except OSError as exc:
+        raise ConfigError(f"{shown}: cannot be read ({exc.strerror}){extended}. "
+                          "Fix: check the path and its permissions.") from None
+    if len(data) > MAX_FILE_BYTES:
+        raise ConfigError(f"{shown}: is more than {MAX_FILE_BYTES} bytes{extended}. Fix: pass a scenario YAML file.")
+    return decode(data, shown + extended)
+
+
+def decode(data: bytes, where: str) -> str:
+    """UTF-8 bytes -> text; UTF-16/32 and Latin-1 get a message that says so."""
+    fix = "Fix: save the file as UTF-8 (e.g. iconv -f {0} -t UTF-8 FILE > NEW)."
+    for bom, name in ((codecs.BOM_UTF32_LE, "UTF-32"), (codecs.BOM_UTF32_BE, "UTF-32"),
+                      (codecs.BOM_UTF16_LE, "UTF-16"), (codecs.BOM_UTF16_BE, "UTF-16")):
+        if data.startswith(bom):
+            raise ConfigError(f"{where}: is {name} encoded, not UTF-8. " + fix.format(name))
+    if data.startswith(codecs.BOM_UTF8):
+        data = data[len(codecs.BOM_UTF8):]
+    nul = data.find(b"\x00")
+    if nul >= 0:
+        wide = data[:64].count(b"\x00") * 4 >= min(len(data), 64)
+        line = data.count(b"\n", 0, nul) + 1
+        raise ConfigError(f"{where}: " + ("looks UTF-16 or UTF-32 encoded (NUL bytes), not UTF-8. " + fix.format("UTF-16")
+                                          if wide else f"line {line}: contains a NUL byte. Fix: remove it; a scenario "
+                                          "file is text."))
+    try:
+        return data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        line = data.count(b"\n", 0, exc.start) + 1
+        column = exc.start - (data.rfind(b"\n", 0, exc.start) + 1) + 1
+        raise ConfigError(
+            f"{where}: line {line}, column {column}: byte {data[exc.start]:#04x} is not UTF-8 (the file looks "
+            "Latin-1 or Windows-1252 encoded). " + fix.format("LATIN1")) from None
+
+
+def _read_yaml(path: Path, top: Path) -> dict:
+    text = read_text(path, top)
+    where = short(str(path))[1:-1] + ("" if path == top else f" (extended from {top})")
+    data = parse_yaml(text, where)
     if data is None:
         data = {}
     if not isinstance(data, dict):
         raise ConfigError(
-            f"{path}: the top level must be a mapping of keys to values, got {type(data).__name__}. "
+            f"{where}: the top level must be a mapping of keys to values, got {type(data).__name__}. "
             "Fix: write the scenario as 'key: value' lines (see README, Scenario files)."
         )
     return data
@@ -218,18 +461,25 @@ def merge(base: dict, child: dict) -> dict:
 
 
 def read_resolved(path: Path, _top: Optional[Path] = None, _chain: tuple = ()) -> dict:
-    """The raw mapping of ``path`` with its ``extends:`` chain merged in."""
+    """The raw mapping of ``path`` with its ``extends:`` chain merged in (at most
+    :data:`MAX_EXTENDS` files)."""
     top = _top or path
-    resolved = path.resolve()
+    try:
+        resolved = path.resolve()
+    except (OSError, RuntimeError, ValueError):  # symlink loops, NUL bytes: read_text says which
+        resolved = path
     if resolved in _chain:
         names = " -> ".join(str(p) for p in (*_chain, resolved))
-        raise ConfigError(f"{top}: extends: circular chain {names}. Fix: remove one of the extends lines.")
+        raise ConfigError(f"{top}: extends: circular chain {short(names)[1:-1]}. Fix: remove one of the extends lines.")
+    if len(_chain) >= MAX_EXTENDS:
+        raise ConfigError(f"{top}: extends: the chain is longer than {MAX_EXTENDS} files ({_chain[0]} -> "
+                          f"{_chain[1] if len(_chain) > 1 else ''} -> ... -> {path}). Fix: flatten the chain.")
     data = _read_yaml(path, top)
     parent = data.pop("extends", None)
     if parent is None:
         return data
-    if not isinstance(parent, str):
-        raise ConfigError(f"{path}: extends: must be a file name, got {parent!r}. Fix: write extends: base.yaml")
+    if not isinstance(parent, str) or not parent or "\0" in parent or len(parent) > 1024:
+        raise ConfigError(f"{path}: extends: must be a file name, got {short(parent)}. Fix: write extends: base.yaml")
     base = read_resolved(path.parent / parent, top, (*_chain, resolved))
     return merge(base, data)
 
@@ -238,17 +488,23 @@ def parse_override(text: str) -> tuple[list[str], Any]:
     """``"controller.gamma=0.5"`` -> (["controller", "gamma"], 0.5); the value is YAML."""
     key, sep, raw = text.partition("=")
     if not sep or not key.strip():
-        raise ConfigError(f"--set {text!r}: expected KEY=VALUE with a dotted key. Fix: e.g. --set controller.gamma=0.5")
-    try:
-        value = yaml.safe_load(raw) if raw.strip() else None
-    except yaml.YAMLError:
-        raise ConfigError(f"--set {text!r}: the value {raw!r} is not valid YAML. Fix: quote it or correct it.") from None
-    return [part for part in key.strip().split(".")], value
+        raise ConfigError(f"--set {short(text)}: expected KEY=VALUE with a dotted key. Fix: e.g. --set controller.gamma=0.5")
+    parts = [part.strip() for part in key.strip().split(".")]
+    if not all(parts):
+        raise ConfigError(f"--set {short(text)}: the key has an empty part. Fix: e.g. --set controller.gamma=0.5")
+    value = parse_yaml(raw, f"--set {short(text)}") if raw.strip() else None
+    return parts, value
 
 
 def apply_overrides(data: dict, overrides: list[str], source: Path) -> dict:
     """Apply ``KEY=VALUE`` texts (``--set``)."""
-    return apply_pairs(data, [(*parse_override(text), text) for text in overrides], source)
+    pairs = []
+    for text in overrides:
+        try:
+            pairs.append((*parse_override(text), text))
+        except ConfigError as exc:
+            raise ConfigError(f"{source}: {exc}") from None
+    return apply_pairs(data, pairs, source)
 
 
 def apply_pairs(data: dict, pairs: list, source: Path) -> dict:
@@ -264,7 +520,8 @@ def apply_pairs(data: dict, pairs: list, source: Path) -> dict:
             if not isinstance(child, dict):
                 where = ".".join(path[: i + 1])
                 raise ConfigError(
-                    f"{source}: --set {text}: {where} is {child!r}, not a section. Fix: set {where} itself."
+                    f"{source}: --set {short(text)[1:-1]}: {where} is {short(child)}, not a section. "
+                    f"Fix: set {where} itself."
                 )
             node = child
         leaf = path[-1]
@@ -307,6 +564,12 @@ def _fix(error: dict, model: Optional[type], field: str) -> str:
         return "use letters, digits, '_', '-' or '.' only"
     if kind == "bool_parsing":
         return "use true or false"
+    if kind == "number_strict":
+        return "write a number (e.g. 0.5 or 1e-4), without quotes"
+    if kind == "finite_number":
+        return "use a finite number (NaN and infinities are not values of any field)"
+    if kind in ("string_too_long", "string_type"):
+        return "use a short name of letters, digits, '_', '-' or '.'" if field == "name" else "use a short text"
     return "see README, Scenario files"
 
 
@@ -337,7 +600,7 @@ def _messages(errors: list, source: Path, prefix: tuple, model: Optional[type]) 
                 out.append(f"{source}: {text.strip()}. Fix: {fix.strip()}.")
                 continue
         value = error.get("input")
-        got = "" if error["type"] == "missing" else f", got {value!r}"
+        got = "" if error["type"] == "missing" else f", got {short(value)}"
         out.append(f"{source}: {field}: {message[0].lower() + message[1:]}{got}. Fix: {_fix(error, owner, field)}.")
     return out
 
@@ -357,7 +620,7 @@ def validate_scenario(data: dict, source: Path) -> Scenario:
             continue
         if not isinstance(raw, dict):
             problems.append(
-                f"{source}: {field}: must be a section with a 'kind', got {raw!r}. Fix: e.g. "
+                f"{source}: {field}: must be a section with a 'kind', got {short(raw)}. Fix: e.g. "
                 f"{field}: {{kind: {registry.names()[0]}}}."
             )
             data.pop(field, None)
@@ -384,8 +647,107 @@ def validate_scenario(data: dict, source: Path) -> Scenario:
             problems.extend(_messages(kept, source, (), Scenario))
     else:
         if not problems:
-            return scenario
+            problems = preflight(scenario, source)
+            if not problems:
+                return scenario
     raise ConfigError("\n".join(dict.fromkeys(problems)))
+
+
+# ---------------------------------------------------------------------------
+# checks before a run: design, cross-section relations, resources
+# ---------------------------------------------------------------------------
+def _build_law(scenario: Scenario):
+    """The controller law of ``scenario`` (design only: nothing tabulated, nothing drawn)."""
+    from .controllers import DesignContext
+
+    actuator = ACTUATORS.get(scenario.actuator.kind).build(scenario.actuator)
+    context = DesignContext(actuator, scenario.reference.omega, scenario.reference.zeta,
+                            scenario.sample_time, scenario.plant_step)
+    return CONTROLLERS.get(scenario.controller.kind).build(scenario.controller, context)
+
+
+def _finite(value) -> bool:
+    import numpy as np
+
+    try:
+        array = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        return True  # not numeric (labels, kinds)
+    return bool(np.all(np.isfinite(array)))
+
+
+def footprint(scenario: Scenario, law=None) -> dict:
+    """What a run will hold and store, estimated before it starts.
+
+    ``rows x columns`` float64 traces (kept in memory, then written), plus every
+    table a component draws before the run (three copies: draw, filter, scale).
+    """
+    from .simulation.result import SIGNALS
+
+    law = law if law is not None else _build_law(scenario)
+    steps = scenario.duration / scenario.plant_step
+    rows = math.floor(steps / scenario.output.decimate) + 1
+    columns = len(SIGNALS) + max(law.n_basis, 1)
+    tables = {field: getattr(scenario, field).table_samples(scenario.duration) for field in COMPONENTS}
+    table_bytes = 3 * 8 * sum(tables.values())
+    trace_bytes = 8 * rows * columns
+    return {"steps": steps, "rows": rows, "columns": columns, "trace_bytes": trace_bytes,
+            "table_bytes": table_bytes, "tables": tables, "memory_bytes": trace_bytes + table_bytes,
+            "file_bytes": 8 * rows * (len(SIGNALS) + law.n_basis)}
+
+
+def size_text(n_bytes: float) -> str:
+    for unit, scale in (("TB", 1e12), ("GB", 1e9), ("MB", 1e6), ("kB", 1e3)):
+        if n_bytes >= scale:
+            return f"{n_bytes / scale:.3g} {unit}"
+    return f"{n_bytes:.0f} B"
+
+
+def preflight(scenario: Scenario, source: Path) -> list[str]:
+    """Every check that can be made before simulating, beyond each field's own range:
+    the controller design succeeds and is finite, each component's checks against
+    the whole scenario, and the memory the run will need."""
+    problems = []
+    for field in COMPONENTS:
+        for text in getattr(scenario, field).preflight(scenario):
+            what, _, fix = text.partition("; fix:")
+            problems.append(f"{source}: {field}.{what.strip()}. Fix: {fix.strip() or 'see README'}.")
+    if problems:
+        return problems
+    import warnings
+
+    import numpy as np
+
+    try:
+        with warnings.catch_warnings(), np.errstate(all="ignore"):
+            warnings.simplefilter("ignore")
+            law = _build_law(scenario)
+    except (ValueError, ArithmeticError, ImportError) as exc:  # LinAlgError is a ValueError
+        message = str(exc) if len(str(exc)) <= 2 * MAX_SHOWN else str(exc)[: 2 * MAX_SHOWN] + "..."
+        return [f"{source}: controller, reference, actuator: the controller design fails for these values "
+                f"({type(exc).__name__}: {message}). Fix: check those sections (see README, Scenario files)."]
+    bad = sorted(name for name, value in vars(law).items() if name != "report" and not _finite(value))
+    if bad:
+        return [f"{source}: controller, reference, actuator: the controller design gives non-finite "
+                f"{', '.join(bad)} for these values. Fix: check those sections (extreme values overflow)."]
+    estimate = footprint(scenario, law)
+    limit = scenario.limits.memory_mb * 2**20
+    if estimate["memory_bytes"] > limit:
+        table_field = max(estimate["tables"], key=estimate["tables"].get)
+        if estimate["table_bytes"] > estimate["trace_bytes"]:
+            fields = ", ".join(f"{table_field}.{f}" for f in getattr(scenario, table_field).table_fields) or table_field
+            what = f"its {table_field} table of {estimate['tables'][table_field]:.3g} samples"
+            fix = f"coarsen or shorten it ({fields})"
+        else:
+            fields = "duration, plant_step, output.decimate"
+            what = f"{estimate['rows']:.3g} rows x {estimate['columns']} columns of traces"
+            need = math.ceil(scenario.output.decimate * estimate["trace_bytes"] / (0.5 * limit))
+            fix = f"keep fewer rows (output.decimate: {need} or more), or shorten duration"
+        problems.append(
+            f"{source}: {fields}: the run would hold about {size_text(estimate['memory_bytes'])} ({what}), more "
+            f"than limits.memory_mb ({scenario.limits.memory_mb:g} MiB). Fix: {fix}, or raise the limit with "
+            f"--set limits.memory_mb=N.")
+    return problems
 
 
 def load_scenario(path: str | Path, overrides: Optional[list[str]] = None) -> Scenario:

@@ -14,11 +14,15 @@ Layout::
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import platform
+import re
+import socket
 import tempfile
 from pathlib import Path
+from typing import Optional
 
 import numpy as np
 
@@ -26,14 +30,59 @@ from . import __version__
 from .errors import OutputError
 
 
+_HOST = re.sub(r"[^A-Za-z0-9-]", "-", socket.gethostname())[:40] or "host"
+
+
+def _tmp_prefix(path: Path) -> str:
+    """``.NAME.HOST-PID.``: who owns a temporary file, so a later writer can tell a dead one's."""
+    return f".{path.name}.{_HOST}-{os.getpid()}."
+
+
+def clean_stale(path: Path) -> list[Path]:
+    """Remove temporary siblings of ``path`` left by a writer that was killed.
+
+    A temporary file is ``.NAME.HOST-PID.XXXXXXXX.tmp``; it is stale when that
+    process no longer exists on this host, or when it has no owner in its name
+    (written before owners were recorded). Files of live writers, and of other
+    hosts, are left alone.
+    """
+    removed = []
+    try:
+        entries = os.listdir(path.parent)
+    except OSError:
+        return removed
+    head = f".{path.name}."
+    for entry in entries:
+        if not (entry.startswith(head) and entry.endswith(".tmp")):
+            continue
+        owner = re.fullmatch(r"(.+)-(\d+)\.[^.]+\.tmp", entry[len(head):])
+        if owner and (owner.group(1) != _HOST or _alive(int(owner.group(2)))):
+            continue
+        with contextlib.suppress(OSError):
+            os.unlink(path.parent / entry)
+            removed.append(path.parent / entry)
+    return removed
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    return True
+
+
 def atomic_path(path: Path):
-    """Context manager yielding a temporary sibling of ``path``; renamed onto it on success."""
-    import contextlib
+    """Context manager yielding a temporary sibling of ``path``; renamed onto it on success.
+    Temporary files of earlier writers of ``path`` that were killed are removed first."""
 
     @contextlib.contextmanager
     def manager():
         path.parent.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+        clean_stale(path)
+        fd, tmp = tempfile.mkstemp(prefix=_tmp_prefix(path), suffix=".tmp", dir=path.parent)
         os.close(fd)
         umask = os.umask(0)
         os.umask(umask)
@@ -75,8 +124,9 @@ def versions() -> dict[str, str]:
     }
 
 
-def write_result(result, path: Path) -> Path:
-    """Write one run to ``path`` atomically."""
+def write_result(result, path: Path, attrs: Optional[dict] = None) -> Path:
+    """Write one run to ``path`` atomically; ``attrs`` are added to the root attributes
+    (a sweep stores each run's ``seconds`` there)."""
     import h5py
 
     path = Path(path)
@@ -91,6 +141,8 @@ def write_result(result, path: Path) -> Path:
             for key, value in scenario.seeds().items():
                 f.attrs[key] = value
             for key, value in versions().items():
+                f.attrs[key] = value
+            for key, value in (attrs or {}).items():
                 f.attrs[key] = value
             f.attrs["design"] = json.dumps(result.design)
             f.create_dataset("config", data=scenario.to_yaml(), dtype=h5py.string_dtype())

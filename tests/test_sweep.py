@@ -2,6 +2,7 @@
 
 import csv
 import json
+from pathlib import Path
 
 import h5py
 import numpy as np
@@ -185,10 +186,12 @@ def test_a_killed_worker_leaves_the_sweep_resumable(tmp_path, monkeypatch):
     broken = run_sweep(load_sweep(CONFIGS / "challenge.yaml", axes, None, SHORT, tmp_path), workers=2, plots=False)
     failed = [r for r in broken.rows if r["status"] == "failed"]
     assert failed and all("worker process died" in r["message"] for r in failed)
+    # a run whose worker was torn down after its atomic rename is complete on disk
+    lost = [r for r in failed if not Path(r["file"]).exists()]
     complete = {p.name for p in (tmp_path / "runs").glob("*.h5")}
-    assert len(complete) == 4 - len(failed)
+    assert lost and len(complete) == 4 - len(lost)
     monkeypatch.undo()
     resumed = run_sweep(load_sweep(CONFIGS / "challenge.yaml", axes, None, SHORT, tmp_path), workers=2, plots=False)
-    assert (resumed.ran, resumed.skipped) == (len(failed), 4 - len(failed))
+    assert (resumed.ran, resumed.skipped) == (len(lost), 4 - len(lost))
     assert all(r["status"] == "ok" for r in resumed.rows)
     assert complete <= {p.name for p in (tmp_path / "runs").glob("*.h5")}

@@ -5,7 +5,7 @@ from __future__ import annotations
 from typing import Literal
 
 import numpy as np
-from pydantic import Field
+from pydantic import Field, PositiveFloat
 
 from ..design.lyapunov import lyapunov_p
 from ..design.models import B_RIGID, adaptive_reference_model, with_angle_integral, zoh_discretise
@@ -19,7 +19,7 @@ class AdaptiveConfig(ComponentConfig):
     gamma: float = Field(ge=0, description="learning rate, Gamma = gamma I")
     sigma: float = Field(0.0, ge=0, description="sigma-modification (4.29)")
     leakage: Literal["gamma_sigma", "sigma"] = "gamma_sigma"
-    R: tuple[float, float] = (1000.0, 0.01)
+    R: tuple[PositiveFloat, PositiveFloat] = Field((1000.0, 0.01), description="diag(R) of (3.9), positive definite")
 
 
 def adaptive_law(config: AdaptiveConfig, context: DesignContext, basis: int, labels, **extra) -> ControllerLaw:

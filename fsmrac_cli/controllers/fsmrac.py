@@ -28,6 +28,15 @@ class FsmracConfig(AdaptiveConfig):
     gamma: float = Field(0.2, ge=0)
     sigma: float = Field(100.0, ge=0)
 
+    def preflight(self, scenario) -> list[str]:
+        """The highest harmonic N 2 pi / T of (4.38) must lie below the controller's Nyquist frequency."""
+        highest, nyquist = self.N * 2.0 * math.pi / self.T, math.pi / scenario.sample_time
+        if not highest < nyquist:
+            return [f"T: the highest harmonic N 2 pi / T = {highest:.4g} rad/s is not below the controller's Nyquist "
+                    f"frequency pi / sample_time = {nyquist:.4g} rad/s; fix: raise T above "
+                    f"{2 * self.N * scenario.sample_time:.3g} s, lower N or sample_time"]
+        return []
+
 
 def build_fsmrac(config: FsmracConfig, context: DesignContext) -> ControllerLaw:
     return adaptive_law(

@@ -22,8 +22,9 @@ class MfcConfig(ComponentConfig):
     @field_validator("Qz")
     @classmethod
     def _weights(cls, value):
-        if min(value) < 0 or value[5] <= 0:
-            raise ValueError("weights must be >= 0 and the last (on uc) > 0")
+        if min(value) < 0 or value[5] <= 0 or max(value) > 1e12:
+            raise ValueError("weights must be >= 0, at most 1e12 (the Riccati solver overflows beyond), "
+                             "and the last (on uc) > 0")
         return value
 
 

@@ -5,6 +5,7 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Literal
 
@@ -34,6 +35,16 @@ class SecondOrderActuatorConfig(ComponentConfig):
     kind: Literal["second_order"] = "second_order"
     omega: float = Field(50.0, gt=0)
     zeta: float = Field(0.7, gt=0)
+
+    def preflight(self, scenario) -> list[str]:
+        """Classic RK4 is stable on a real pole only for |lambda h| < 2.78: the fastest pole
+        of (2.6), ``omega (zeta + sqrt(zeta^2 - 1))`` (or ``omega`` if underdamped), must allow the plant step."""
+        fastest = self.omega * (self.zeta + math.sqrt((self.zeta - 1.0) * (self.zeta + 1.0)) if self.zeta > 1.0 else 1.0)
+        if not fastest * scenario.plant_step < 2.5:
+            return [f"omega: the actuator's fastest pole ({fastest:.4g} rad/s, omega and zeta) times plant_step "
+                    f"({scenario.plant_step:g} s) is {fastest * scenario.plant_step:.3g}, beyond RK4's stable 2.5; "
+                    f"fix: lower actuator.omega or actuator.zeta, or plant_step below {2.5 / fastest:.3g} s"]
+        return []
 
 
 def build_second_order(config: SecondOrderActuatorConfig) -> ActuatorModel:

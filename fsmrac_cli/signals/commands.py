@@ -37,6 +37,14 @@ class SineCommandConfig(ComponentConfig):
     frequency_hz: float = Field(0.02, gt=0)
     phase_deg: float = 0.0
 
+    def preflight(self, scenario) -> list[str]:
+        """The controller samples the command: its frequency must lie below the sampling Nyquist frequency."""
+        nyquist_hz = 0.5 / scenario.sample_time
+        if not self.frequency_hz < nyquist_hz:
+            return [f"frequency_hz: {self.frequency_hz:g} Hz is not below the controller's Nyquist frequency "
+                    f"1 / (2 sample_time) = {nyquist_hz:.4g} Hz; fix: lower frequency_hz or sample_time"]
+        return []
+
 
 class ConstantCommandConfig(ComponentConfig):
     kind: Literal["constant"] = "constant"

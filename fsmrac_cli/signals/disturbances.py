@@ -13,7 +13,7 @@ from dataclasses import dataclass
 from typing import Literal
 
 import numpy as np
-from pydantic import Field
+from pydantic import Field, model_validator
 
 from ..registry import Registry
 from ..schema import ComponentConfig, deg
@@ -69,6 +69,22 @@ class FilteredGustConfig(ComponentConfig):
     grid: float = Field(0.01, gt=0, description="s, gust table step")
     peak_window: float = Field(50.0, gt=0, description="s, window the peak is scaled over")
 
+    table_fields = ("grid", "peak_window")
+
+    @model_validator(mode="after")
+    def _below_nyquist(self):
+        nyquist = math.pi / self.grid  # rad/s
+        if not self.corner < nyquist:
+            raise ValueError(
+                f"disturbance.corner, disturbance.grid: corner {self.corner:g} rad/s is not below the gust grid's Nyquist frequency "
+                f"pi / grid = {nyquist:g} rad/s; fix: lower corner or refine grid (e.g. grid: {math.pi / (4 * self.corner):.3g})"
+            )
+        return self
+
+    def table_samples(self, duration: float) -> float:
+        """Samples of :func:`gust_table` (float arithmetic: no overflow for any grid)."""
+        return max(duration, self.peak_window) / self.grid + 2
+
 
 class SineDisturbanceConfig(ComponentConfig):
     """``A sin(w t + phase)`` in rad/s^2 (section 4.5)."""
@@ -77,6 +93,14 @@ class SineDisturbanceConfig(ComponentConfig):
     amplitude: float = 0.2
     omega: float = Field(1.0, gt=0, description="rad/s")
     phase_deg: float = 0.0
+
+    def preflight(self, scenario) -> list[str]:
+        """The sinusoid must be resolved by the RK4 stages (half the plant step apart)."""
+        nyquist = math.pi / scenario.plant_step
+        if not self.omega < nyquist:
+            return [f"omega: {self.omega:g} rad/s is not below the plant step's Nyquist frequency pi / plant_step = "
+                    f"{nyquist:.4g} rad/s; fix: lower omega or plant_step"]
+        return []
 
 
 class NoDisturbanceConfig(ComponentConfig):

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import math
 import os
+import sys
 import time
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from concurrent.futures.process import BrokenProcessPool
@@ -28,11 +29,42 @@ def warm_kernel() -> None:
                                  "disturbance": {"kind": "filtered_gust"}}))
 
 
-def _worker_init() -> None:
-    """Pool workers leave Ctrl-C to the parent (which cancels what has not started
-    and lets running runs finish their atomic writes), then load the kernel."""
+def die_with_parent(parent_pid: int) -> None:
+    """Make this process end when ``parent_pid`` does, however the parent ends (kill -9 too).
+
+    Linux: ``prctl(PR_SET_PDEATHSIG, SIGKILL)``; elsewhere a daemon thread that
+    polls the parent once a second. Either way, a parent already gone ends us now.
+    """
+    import signal
+    import threading
+
+    armed = False
+    if sys.platform.startswith("linux"):
+        try:
+            import ctypes
+
+            libc = ctypes.CDLL(None, use_errno=True)
+            armed = libc.prctl(1, signal.SIGKILL, 0, 0, 0) == 0  # 1 = PR_SET_PDEATHSIG
+        except (OSError, AttributeError):
+            armed = False
+    if os.getppid() != parent_pid:  # the parent died before the signal was armed
+        os._exit(1)
+    if not armed:
+        def watch() -> None:
+            while os.getppid() == parent_pid:
+                time.sleep(1.0)
+            os._exit(1)
+
+        threading.Thread(target=watch, name="fsmrac-parent-watch", daemon=True).start()
+
+
+def _worker_init(parent_pid: Optional[int] = None) -> None:
+    """Pool workers die with their parent, leave Ctrl-C to it (it cancels what has not
+    started and lets running runs finish their atomic writes), then load the kernel."""
     import signal
 
+    if parent_pid is not None:
+        die_with_parent(parent_pid)
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     warm_kernel()
 
@@ -44,16 +76,17 @@ def run_one(scenario_dict: dict, path: str, source: str) -> dict:
     started = time.perf_counter()
     try:
         from ..simulation import simulate
+        from ..storage import write_result
 
         scenario = scenario_from_dict(scenario_dict, source)
         result = simulate(scenario)
-        result.save(Path(path))
+        seconds = time.perf_counter() - started  # stored with the run: a resumed sweep reports it again
+        write_result(result, Path(path), attrs={"seconds": seconds})
         row = {"status": result.status, "diverged_at": result.diverged_at, "message": "",
-               **{m: result.metrics.get(m, math.nan) for m in METRICS}}
+               **{m: result.metrics.get(m, math.nan) for m in METRICS}, "seconds": seconds}
     except Exception as exc:  # recorded, and the sweep goes on
-        row = {"status": "failed", "diverged_at": None, "message": f"{type(exc).__name__}: {exc}",
-               **{m: math.nan for m in METRICS}}
-    row["seconds"] = time.perf_counter() - started
+        row = {"status": "failed", "diverged_at": None, "message": f"{type(exc).__name__}: {exc}"[:500],
+               **{m: math.nan for m in METRICS}, "seconds": time.perf_counter() - started}
     row["file"] = path
     return row
 
@@ -69,7 +102,7 @@ def read_row(path: Path) -> Optional[dict]:
             metrics = dict(f["metrics"].attrs)
             return {"status": str(attrs["status"]), "diverged_at": None if math.isnan(diverged) else diverged,
                     "message": "", **{m: float(metrics.get(m, math.nan)) for m in METRICS},
-                    "seconds": 0.0, "file": str(path)}
+                    "seconds": float(attrs.get("seconds", math.nan)), "file": str(path)}
     except (OSError, KeyError, ValueError):
         return None
 
@@ -89,6 +122,8 @@ def execute(jobs: list[tuple[str, dict, str]], source: str, workers: Optional[in
     """
     rows: dict[str, dict] = {}
     if not jobs:
+        if scheduler is not None and not isinstance(scheduler, str):
+            scheduler.close()
         return rows
     if scheduler:
         return _execute_dask(jobs, source, scheduler, on_row)
@@ -104,7 +139,8 @@ def execute(jobs: list[tuple[str, dict, str]], source: str, workers: Optional[in
 
     paths = {key: path for key, _, path in jobs}
     context = multiprocessing.get_context("fork" if "fork" in multiprocessing.get_all_start_methods() else "spawn")
-    pool = ProcessPoolExecutor(max_workers=min(workers, len(jobs)), mp_context=context, initializer=_worker_init)
+    pool = ProcessPoolExecutor(max_workers=min(workers, len(jobs)), mp_context=context, initializer=_worker_init,
+                               initargs=(os.getpid(),))
     try:
         futures = {pool.submit(run_one, data, path, source): key for key, data, path in jobs}
         for future in as_completed(futures):
@@ -128,25 +164,30 @@ def _failed(message: str, path: str) -> dict:
             "seconds": 0.0, "file": path}
 
 
-def _execute_dask(jobs, source, scheduler, on_row) -> dict[str, dict]:
-    try:
-        from distributed import Client, as_completed as dask_completed
-    except ImportError:
-        from ..errors import ConfigError  # noqa: F811
+def connect(scheduler: str, timeout: str = "10s"):
+    """A Dask client of ``scheduler``, or a ConfigError (before anything is written)."""
+    from ..errors import ConfigError
 
+    try:
+        from distributed import Client
+    except ImportError:
         raise ConfigError(
             f"--scheduler {scheduler}: dask.distributed is not installed. Fix: pip install 'fsmrac[dask]'."
         ) from None
-    from ..errors import ConfigError
-
-    rows: dict[str, dict] = {}
     try:
-        client = Client(scheduler, timeout="20s")
+        return Client(scheduler, timeout=timeout)
     except (OSError, TimeoutError, ValueError) as exc:
         raise ConfigError(
-            f"--scheduler {scheduler}: cannot connect to a Dask scheduler there ({exc}). "
+            f"--scheduler {scheduler}: cannot connect to a Dask scheduler there ({type(exc).__name__}). "
             "Fix: start one (dask scheduler; dask worker ADDRESS) or check the address, tcp://HOST:PORT."
         ) from None
+
+
+def _execute_dask(jobs, source, scheduler, on_row) -> dict[str, dict]:
+    from distributed import as_completed as dask_completed
+
+    rows: dict[str, dict] = {}
+    client = connect(scheduler) if isinstance(scheduler, str) else scheduler
     with client:
         client.run(warm_kernel)
         keys = [key for key, _, _ in jobs]

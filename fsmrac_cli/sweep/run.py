@@ -27,7 +27,12 @@ class SweepOutcome:
 
 def run_sweep(spec: SweepSpec, workers: Optional[int] = None, scheduler: Optional[str] = None,
               progress: Optional[Callable[[int, int], None]] = None, plots: bool = True) -> SweepOutcome:
-    """Execute the runs of ``spec`` that have no complete file yet; summarise all of them."""
+    """Execute the runs of ``spec`` that have no complete file yet; summarise all of them.
+    A scheduler is reached before anything is written."""
+    if isinstance(scheduler, str):
+        from .execute import connect
+
+        scheduler = connect(scheduler)
     check_writable(spec.out)
     runs_dir = spec.out / "runs"
     check_writable(runs_dir)
@@ -52,9 +57,11 @@ def run_sweep(spec: SweepSpec, workers: Optional[int] = None, scheduler: Optiona
 
     try:
         execute(jobs, str(spec.source), workers=workers, scheduler=scheduler, on_row=on_row)
-    finally:  # also on Ctrl-C: what completed is summarised, and the sweep stays resumable
-        outcome = _summarise(spec, results, skipped, plots=plots and len(results) == total)
-    return outcome
+    except BaseException:  # also on Ctrl-C: what completed is summarised, and the sweep stays resumable
+        if results:
+            _summarise(spec, results, skipped, plots=False)
+        raise
+    return _summarise(spec, results, skipped, plots=plots and len(results) == total)
 
 
 def _summarise(spec: SweepSpec, results: dict, skipped: int, plots: bool) -> SweepOutcome:

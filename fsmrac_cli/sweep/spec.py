@@ -18,6 +18,7 @@ On the command line the same axes are ``--grid KEY=V1,V2,...``.
 from __future__ import annotations
 
 import itertools
+import math
 import re
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -26,11 +27,14 @@ from typing import Any, Optional
 import numpy as np
 import yaml
 
-from ..config import Scenario, apply_pairs, read_resolved, validate_scenario
+from ..config import Scenario, apply_pairs, parse_yaml, read_resolved, short, validate_scenario
 from ..errors import ConfigError
 
 _RANGE = re.compile(r"^\s*(logspace|linspace|range)\s*\((.*)\)\s*$")
-SWEEP_KEYS = {"base", "name", "grid", "seeds", "set", "out", "description"}
+SWEEP_KEYS = {"base", "name", "grid", "seeds", "set", "out", "description", "max_runs"}
+#: Runs one sweep may have unless ``--max-runs`` / ``max_runs:`` says more (README, Bad input):
+#: every run is resolved and validated up front, about 10 kB of memory and a few ms each.
+MAX_RUNS = 10_000
 
 
 @dataclass(frozen=True)
@@ -74,37 +78,59 @@ def _split_top_level(text: str) -> list[str]:
     return [p.strip() for p in parts if p.strip()]
 
 
-def expand_values(raw: Any, where: str) -> tuple:
+def expand_values(raw: Any, where: str, max_values: int = MAX_RUNS) -> tuple:
     """A list, a range text (``logspace(a, b, n)``, ``linspace(a, b, n)``,
     ``range(a, b[, step])``) or a comma-separated text -> tuple of values."""
     if isinstance(raw, (list, tuple)):
         if not raw:
             raise ConfigError(f"{where}: an axis needs at least one value. Fix: list the values, e.g. [1, 2, 3].")
+        if len(raw) > max_values:
+            raise ConfigError(f"{where}: {len(raw)} values, more than {max_values}. Fix: fewer values, or --max-runs N.")
         return tuple(_number_or_value(v) for v in raw)
     if isinstance(raw, str):
         match = _RANGE.match(raw)
         if match:
-            try:
-                args = [float(a) for a in match.group(2).split(",")]
-                if match.group(1) == "logspace":
-                    values = np.logspace(args[0], args[1], int(args[2]))
-                elif match.group(1) == "linspace":
-                    values = np.linspace(args[0], args[1], int(args[2]))
-                else:
-                    values = np.arange(*args)
-            except (ValueError, IndexError, TypeError):
-                raise ConfigError(
-                    f"{where}: cannot read {raw!r}. Fix: write logspace(a, b, n), linspace(a, b, n) or range(a, b, step)."
-                ) from None
-            if values.size == 0:
-                raise ConfigError(f"{where}: {raw!r} has no values. Fix: check the bounds and count.")
-            return tuple(float(v) for v in values)
+            return _range_values(match.group(1), match.group(2), raw, where, max_values)
         parts = _split_top_level(raw)
-        try:
-            return tuple(_number_or_value(yaml.safe_load(p)) for p in parts)
-        except yaml.YAMLError:
-            raise ConfigError(f"{where}: cannot read the values {raw!r} as YAML. Fix: e.g. 1e-4,1e-3,1e-2.") from None
+        if not parts:
+            raise ConfigError(f"{where}: no values in {short(raw)}. Fix: list them, e.g. --grid {where.split()[-1]}=1,2,3.")
+        if len(parts) > max_values:
+            raise ConfigError(f"{where}: {len(parts)} values, more than {max_values}. Fix: fewer values, or --max-runs N.")
+        return tuple(_number_or_value(parse_yaml(p, where)) for p in parts)
     return (raw,)
+
+
+def _range_values(kind: str, body: str, raw: str, where: str, max_values: int) -> tuple:
+    """``logspace(a, b, n)``, ``linspace(a, b, n)``, ``range(a, b[, step])``: counted before allocating."""
+    usage = "Fix: write logspace(a, b, n), linspace(a, b, n) or range(a, b, step) with finite numbers"
+    try:
+        args = [float(a) for a in body.split(",")]
+    except ValueError:
+        raise ConfigError(f"{where}: cannot read {short(raw)}. {usage}.") from None
+    if not all(math.isfinite(a) for a in args) or len(args) != (3 if kind != "range" else len(args)) \
+            or not 2 <= len(args) <= 3:
+        raise ConfigError(f"{where}: cannot read {short(raw)}. {usage}.")
+    if kind == "range":
+        start, stop, step = (*args, 1.0) if len(args) == 2 else args
+        if step == 0:
+            raise ConfigError(f"{where}: {short(raw)} has step 0. {usage}, step not 0.")
+        count = math.ceil((stop - start) / step)
+    else:
+        count = args[2]
+        if count != int(count):
+            raise ConfigError(f"{where}: {short(raw)}: the count n must be a whole number. {usage}.")
+    if count < 1:
+        raise ConfigError(f"{where}: {short(raw)} has no values. Fix: check the bounds and count.")
+    if count > max_values:
+        raise ConfigError(f"{where}: {short(raw)} has {count:.4g} values, more than {max_values}. "
+                          "Fix: fewer values, or raise the limit with --max-runs N.")
+    if kind == "logspace":
+        values = np.logspace(args[0], args[1], int(count))
+    elif kind == "linspace":
+        values = np.linspace(args[0], args[1], int(count))
+    else:
+        values = np.arange(start, stop, step)
+    return tuple(float(v) for v in values)
 
 
 def _number_or_value(value: Any) -> Any:
@@ -117,39 +143,53 @@ def _number_or_value(value: Any) -> Any:
     return value
 
 
-def parse_axis(text: str) -> Axis:
+def parse_axis(text: str, max_values: int = MAX_RUNS) -> Axis:
     """``"actuator.omega=50.27,62.83"`` -> Axis."""
     key, sep, raw = text.partition("=")
-    if not sep or not key.strip():
-        raise ConfigError(f"--grid {text!r}: expected KEY=V1,V2,... Fix: e.g. --grid sample_time=1e-4,1e-3")
-    return Axis(key.strip(), expand_values(raw, f"--grid {key.strip()}"))
+    if not sep or not key.strip() or not all(p.strip() for p in key.split(".")):
+        raise ConfigError(f"--grid {short(text)}: expected KEY=V1,V2,... Fix: e.g. --grid sample_time=1e-4,1e-3")
+    return Axis(key.strip(), expand_values(raw, f"--grid {key.strip()}", max_values))
 
 
-def parse_seeds(raw: Any, where: str = "--seeds") -> tuple[int, ...]:
-    """``"0:32"`` -> 0..31; ``[1, 5]`` -> (1, 5); ``8`` -> 0..7; ``None`` -> ()."""
+def parse_seeds(raw: Any, where: str = "--seeds", max_runs: int = MAX_RUNS, _text: bool = True) -> tuple[int, ...]:
+    """``"0:32"`` -> 0..31; ``[1, 5]`` -> (1, 5); ``8`` -> 0..7; ``None`` -> (). Counted before expanding."""
+    usage = "Fix: write START:STOP (e.g. 0:32), a list [0, 1] or a count"
     if raw is None:
         return ()
-    if isinstance(raw, bool):
-        raise ConfigError(f"{where}: got {raw!r}. Fix: write 0:32, a list [0, 1] or a count.")
+    if isinstance(raw, bool) or isinstance(raw, float):
+        raise ConfigError(f"{where}: got {short(raw)}. {usage}.")
     if isinstance(raw, int):
         if raw < 1:
-            raise ConfigError(f"{where}: a seed count must be >= 1, got {raw}. Fix: e.g. --seeds 8")
+            raise ConfigError(f"{where}: a seed count must be >= 1, got {raw}. {usage}, e.g. --seeds 8.")
+        if raw > max_runs:
+            raise ConfigError(f"{where}: {raw} seeds, more than {max_runs} runs. Fix: fewer seeds, or --max-runs N.")
         return tuple(range(raw))
     if isinstance(raw, (list, tuple)):
-        if not all(isinstance(s, int) and not isinstance(s, bool) and s >= 0 for s in raw):
-            raise ConfigError(f"{where}: seeds must be non-negative integers, got {raw!r}. Fix: e.g. [0, 1, 2].")
+        if not raw or not all(isinstance(s, int) and not isinstance(s, bool) and 0 <= s < 2**63 for s in raw):
+            raise ConfigError(f"{where}: seeds must be whole numbers in [0, 2**63), got {short(raw)}. {usage}.")
+        if len(raw) > max_runs:
+            raise ConfigError(f"{where}: {len(raw)} seeds, more than {max_runs} runs. Fix: fewer seeds, or --max-runs N.")
         return tuple(raw)
     text = str(raw)
     match = re.fullmatch(r"\s*(\d+)\s*:\s*(\d+)\s*", text)
     if match:
         start, stop = int(match.group(1)), int(match.group(2))
         if stop <= start:
-            raise ConfigError(f"{where}: {text!r} is empty. Fix: write START:STOP with STOP > START, e.g. 0:32.")
+            raise ConfigError(f"{where}: {short(text)} is empty. Fix: write START:STOP with STOP > START, e.g. 0:32.")
+        if stop > 2**63:
+            raise ConfigError(f"{where}: seeds must lie below 2**63, got {short(text)}. {usage}.")
+        if stop - start > max_runs:
+            raise ConfigError(f"{where}: {short(text)} is {stop - start} seeds, more than {max_runs} runs. "
+                              "Fix: fewer seeds, or raise the limit with --max-runs N.")
         return tuple(range(start, stop))
-    try:
-        return parse_seeds(yaml.safe_load(text), where)
-    except (yaml.YAMLError, ConfigError):
-        raise ConfigError(f"{where}: cannot read {text!r}. Fix: write 0:32, a list [0, 1] or a count.") from None
+    if _text:
+        try:
+            value = parse_yaml(text, where)
+        except ConfigError:
+            value = None
+        if not isinstance(value, str) and value is not None:
+            return parse_seeds(value, where, max_runs, _text=False)
+    raise ConfigError(f"{where}: cannot read {short(text)}. {usage}.")
 
 
 @dataclass(frozen=True)
@@ -178,8 +218,19 @@ class SweepSpec:
     out: Path
     source: Path
     runs: list[RunSpec] = field(default_factory=list)
+    max_runs: int = MAX_RUNS
+
+    @property
+    def planned(self) -> int:
+        """Runs of the grid (points x seeds), counted without expanding it."""
+        return math.prod(len(axis.values) for axis in self.axes) * max(1, len(self.seeds))
 
     def resolve(self) -> "SweepSpec":
+        if self.planned > self.max_runs:
+            sizes = " x ".join([f"{len(a.values)} ({a.key})" for a in self.axes] + [f"{len(self.seeds)} seeds"] * bool(self.seeds))
+            raise ConfigError(
+                f"{self.source}: runs: the sweep has {self.planned} runs ({sizes}), more than the {self.max_runs} "
+                "allowed. Fix: fewer values or seeds, or raise the limit with --max-runs N (or max_runs: in the sweep file).")
         base = read_resolved(self.base)
         problems: list[str] = []
         values = [axis.values for axis in self.axes] or [()]
@@ -205,7 +256,9 @@ class SweepSpec:
                 scenario = scenario.model_copy(update={"name": f"{self.name}-{key[:10]}"})
                 seen.setdefault(key, RunSpec(scenario, point, seed, key))
         if problems:
-            raise ConfigError("\n".join(dict.fromkeys(problems)))
+            problems = list(dict.fromkeys(problems))
+            more = f"\n... and {len(problems) - 5} more problems like these" if len(problems) > 5 else ""
+            raise ConfigError("\n".join(problems[:5]) + more)
         self.runs = list(seen.values())
         return self
 
@@ -219,32 +272,51 @@ def _with_seed(data: dict, seed: int) -> dict:
     return data
 
 
+def is_sweep_file(data: dict) -> bool:
+    """A sweep file has a ``base:`` key (a scenario never does)."""
+    return isinstance(data, dict) and "base" in data
+
+
 def load_sweep(path: Path, grid: Optional[list[str]] = None, seeds: Optional[str] = None,
-               overrides: Optional[list[str]] = None, out: Optional[Path] = None) -> SweepSpec:
+               overrides: Optional[list[str]] = None, out: Optional[Path] = None,
+               max_runs: Optional[int] = None) -> SweepSpec:
     """Read a sweep file, or take a scenario file as the base of command-line axes."""
     from ..config import _read_yaml, parse_override
 
     path = Path(path)
     raw = _read_yaml(path, path)
-    cli_axes = [parse_axis(text) for text in grid or []]
-    if "base" in raw:
-        unknown = sorted(set(raw) - SWEEP_KEYS)
+    limit = max_runs
+    if limit is None and is_sweep_file(raw) and raw.get("max_runs") is not None:
+        limit = raw["max_runs"]
+        if not isinstance(limit, int) or isinstance(limit, bool) or limit < 1:
+            raise ConfigError(f"{path}: max_runs: must be a whole number >= 1, got {short(limit)}. Fix: e.g. max_runs: 20000")
+    limit = limit or MAX_RUNS
+    cli_axes = [parse_axis(text, limit) for text in grid or []]
+    if is_sweep_file(raw):
+        unknown = sorted(set(map(str, raw)) - SWEEP_KEYS)
         if unknown:
             raise ConfigError(
-                f"{path}: {unknown[0]}: not a sweep-file key, got {raw[unknown[0]]!r}. Fix: remove it; sweep files take "
-                f"{', '.join(sorted(SWEEP_KEYS))} (scenario keys go under 'set:')."
+                f"{path}: {unknown[0]}: not a sweep-file key, got {short(raw.get(unknown[0]))}. Fix: remove it; sweep "
+                f"files take {', '.join(sorted(SWEEP_KEYS))} (scenario keys go under 'set:')."
             )
-        base = path.parent / str(raw["base"])
+        if not isinstance(raw["base"], str) or not raw["base"] or "\0" in raw["base"]:
+            raise ConfigError(f"{path}: base: must be a scenario file name, got {short(raw['base'])}. Fix: base: ../challenge.yaml")
+        base = path.parent / raw["base"]
         name = str(raw.get("name") or path.stem)
+        if not re.fullmatch(r"[A-Za-z0-9_.\-]{1,80}", name):
+            raise ConfigError(f"{path}: name: {short(name)} is not a short file-name-safe name. Fix: use at most 80 "
+                              "letters, digits, '_', '-' or '.'.")
         grid_raw = raw.get("grid") or {}
         if not isinstance(grid_raw, dict):
-            raise ConfigError(f"{path}: grid: must map keys to value lists, got {grid_raw!r}. Fix: grid: {{sample_time: [1e-4, 1e-3]}}")
-        axes = [Axis(str(k), expand_values(v, f"{path}: grid.{k}")) for k, v in grid_raw.items()]
+            raise ConfigError(f"{path}: grid: must map keys to value lists, got {short(grid_raw)}. Fix: grid: {{sample_time: [1e-4, 1e-3]}}")
+        axes = [Axis(str(k), expand_values(v, f"{path}: grid.{k}", limit)) for k, v in grid_raw.items()]
         fixed_raw = raw.get("set") or {}
         if not isinstance(fixed_raw, dict):
-            raise ConfigError(f"{path}: set: must map keys to values, got {fixed_raw!r}. Fix: set: {{duration: 20}}")
+            raise ConfigError(f"{path}: set: must map keys to values, got {short(fixed_raw)}. Fix: set: {{duration: 20}}")
         fixed = [(str(k).split("."), v, f"set {k}") for k, v in fixed_raw.items()]
-        seed_values = parse_seeds(raw.get("seeds"), f"{path}: seeds")
+        seed_values = parse_seeds(raw.get("seeds"), f"{path}: seeds", limit)
+        if raw.get("out") is not None and (not isinstance(raw["out"], str) or "\0" in raw["out"]):
+            raise ConfigError(f"{path}: out: must be a directory name, got {short(raw['out'])}. Fix: out: results/sweeps/x")
         default_out = Path(raw["out"]) if raw.get("out") else Path("results") / "sweeps" / name
     else:
         base, name, axes, fixed, seed_values = path, path.stem, [], [], ()
@@ -254,7 +326,8 @@ def load_sweep(path: Path, grid: Optional[list[str]] = None, seeds: Optional[str
         by_key[axis.key] = axis
     fixed += [(*parse_override(text), f"--set {text}") for text in overrides or []]
     if seeds is not None:
-        seed_values = parse_seeds(seeds)
-    spec = SweepSpec(name, base, list(by_key.values()), seed_values, fixed, Path(out) if out else default_out, path)
+        seed_values = parse_seeds(seeds, max_runs=limit)
+    spec = SweepSpec(name, base, list(by_key.values()), seed_values, fixed, Path(out) if out else default_out, path,
+                     max_runs=limit)
     return spec.resolve()
 
