@@ -20,6 +20,18 @@ import typer
 app = typer.Typer(add_completion=False, no_args_is_help=True, rich_markup_mode=None,
                   help="Fourier-series MRAC experiment tool: scenarios, simulation, traces, plots.")
 
+def _plain_argument_type(display_type):
+    """Arguments with a metavar (``FILE``) are shown as that, not ``FILE <list[Path]>``."""
+
+    def display(self, ctx):
+        return "" if self.metavar else display_type(self, ctx)
+
+    return display
+
+
+typer.core.TyperArgument.display_type = _plain_argument_type(typer.core.TyperArgument.display_type)
+
+
 def _version(value: bool) -> None:
     if value:
         from . import __version__
@@ -36,7 +48,7 @@ def _main(
     """Fourier-series MRAC experiment tool: scenarios, simulation, traces, plots."""
 
 
-SetOption = Annotated[Optional[List[str]], typer.Option("--set", help="Override a scenario key: KEY=VALUE (YAML value), repeatable.")]
+SetOption = Annotated[Optional[List[str]], typer.Option("--set", metavar="KEY=VALUE", help="Override a scenario key: KEY=VALUE (YAML value), repeatable.")]
 NoProgress = Annotated[bool, typer.Option("--no-progress", help="Never show a progress bar.")]
 JsonFlag = Annotated[bool, typer.Option("--json", help="Print a JSON object instead of a table.")]
 
@@ -117,15 +129,20 @@ class _Progress:
             self.bar.stop()
 
 
+def plural(count: int, noun: str) -> str:
+    """``plural(1, "plot")`` -> ``"1 plot"``, ``plural(3, "plot")`` -> ``"3 plots"``."""
+    return f"{count} {noun}" if count == 1 else f"{count} {noun}s"
+
+
 def _number(value: float) -> str:
     return "n/a" if value is None or (isinstance(value, float) and math.isnan(value)) else f"{value:.6g}"
 
 
 @app.command()
 def run(
-    file: Annotated[Path, typer.Argument(help="Scenario YAML file.")],
+    file: Annotated[Path, typer.Argument(metavar="FILE", help="Scenario YAML file.")],
     set_: SetOption = None,
-    out: Annotated[Optional[Path], typer.Option("--out", help="Output directory (default output.dir).")] = None,
+    out: Annotated[Optional[Path], typer.Option("--out", metavar="DIR", help="Output directory (default output.dir).")] = None,
     json_: JsonFlag = False,
     no_plots: Annotated[bool, typer.Option("--no-plots", help="Do not write PNG plots.")] = False,
     no_progress: NoProgress = False,
@@ -165,7 +182,7 @@ def run(
             table.add_row(key, _number(value))
         console = Console()
         console.print(table)
-        console.print(f"wrote {output.file}" + (f" and {len(output.plots)} plots" if output.plots else ""))
+        console.print(f"wrote {output.file}" + (f" and {plural(len(output.plots), 'plot')}" if output.plots else ""))
         if not result.ok:
             console.print(f"[bold red]diverged[/] at t = {result.diverged_at:.4f} s: "
                           "the file is marked status=diverged; its metrics cover the run up to then")
@@ -174,7 +191,7 @@ def run(
 
 @app.command()
 def validate(
-    files: Annotated[List[Path], typer.Argument(help="Scenario or sweep YAML files.")],
+    files: Annotated[List[Path], typer.Argument(metavar="FILE", help="Scenario or sweep YAML files.")],
     set_: SetOption = None,
 ) -> None:
     """Check scenario and sweep files without running them (every check run, design, sweep make first)."""
@@ -200,7 +217,7 @@ def validate(
 
 @app.command()
 def design(
-    file: Annotated[Path, typer.Argument(help="Scenario YAML file.")],
+    file: Annotated[Path, typer.Argument(metavar="FILE", help="Scenario YAML file.")],
     set_: SetOption = None,
     json_: JsonFlag = False,
 ) -> None:
@@ -225,9 +242,9 @@ def design(
 
 @app.command()
 def compare(
-    files: Annotated[List[Path], typer.Argument(help="Run files (.h5) to overlay.")],
-    out: Annotated[Path, typer.Option("--out", help="PNG to write.")] = Path("results/compare.png"),
-    title: Annotated[str, typer.Option(help="Figure title.")] = "",
+    files: Annotated[List[Path], typer.Argument(metavar="FILE", help="Run files (.h5) to overlay.")],
+    out: Annotated[Path, typer.Option("--out", metavar="FILE", help="PNG to write.")] = Path("results/compare.png"),
+    title: Annotated[str, typer.Option(metavar="TEXT", help="Figure title.")] = "",
 ) -> None:
     """Overlay the roll angle of several runs (thesis Figures 4.6 and 4.8)."""
     from .plotting import compare_runs
@@ -240,7 +257,8 @@ def compare(
             runs.append(read_result(path))
         except (OSError, KeyError) as exc:
             _fail(f"{path}: not a readable fsmrac run file ({exc}). Fix: pass .h5 files written by 'fsmrac run'.")
-        labels.append(f"{runs[-1]['attrs'].get('name')} ({runs[-1]['attrs'].get('controller')})")
+        attrs = runs[-1]["attrs"]
+        labels.append(f"{attrs.get('name')}: {attrs.get('controller_label') or attrs.get('controller')}")
     try:
         check_writable(out.parent)
     except OutputError as exc:
@@ -291,14 +309,14 @@ def _metrics_table(title: str, header: list[str], rows: list[list[str]]):
 
 @app.command()
 def sweep(
-    file: Annotated[Path, typer.Argument(help="Sweep file (base: + grid: + seeds:) or a scenario file.")],
-    grid: Annotated[Optional[List[str]], typer.Option("--grid", help="Axis KEY=V1,V2,... or KEY=logspace(a,b,n); repeatable.")] = None,
-    seeds: Annotated[Optional[str], typer.Option("--seeds", help="Replicate every point over gust/noise seeds: 0:32, [1,2] or a count.")] = None,
+    file: Annotated[Path, typer.Argument(metavar="FILE", help="Sweep file (base: + grid: + seeds:) or a scenario file.")],
+    grid: Annotated[Optional[List[str]], typer.Option("--grid", metavar="KEY=VALUES", help="Axis KEY=V1,V2,... or KEY=logspace(a,b,n); repeatable.")] = None,
+    seeds: Annotated[Optional[str], typer.Option("--seeds", metavar="SEEDS", help="Replicate every point over gust/noise seeds: 0:32, [1,2] or a count.")] = None,
     set_: SetOption = None,
-    workers: Annotated[Optional[int], typer.Option("--workers", min=1, help="Local worker processes (default: all cores).")] = None,
-    scheduler: Annotated[Optional[str], typer.Option("--scheduler", help="Dask scheduler address tcp://HOST:PORT.")] = None,
-    out: Annotated[Optional[Path], typer.Option("--out", help="Sweep directory (default results/sweeps/<name>).")] = None,
-    max_runs: Annotated[Optional[int], typer.Option("--max-runs", min=1, help="Refuse sweeps of more runs (default 10000).")] = None,
+    workers: Annotated[Optional[int], typer.Option("--workers", min=1, metavar="N", help="Local worker processes (default: all cores).")] = None,
+    scheduler: Annotated[Optional[str], typer.Option("--scheduler", metavar="ADDRESS", help="Dask scheduler address tcp://HOST:PORT.")] = None,
+    out: Annotated[Optional[Path], typer.Option("--out", metavar="DIR", help="Sweep directory (default results/sweeps/<name>).")] = None,
+    max_runs: Annotated[Optional[int], typer.Option("--max-runs", min=1, metavar="N", help="Refuse sweeps of more runs (default 10000).")] = None,
     no_plots: Annotated[bool, typer.Option("--no-plots", help="Do not draw the sweep plots.")] = False,
     json_: JsonFlag = False,
     no_progress: NoProgress = False,
@@ -355,17 +373,18 @@ def sweep(
                            [*axis_keys, "runs", "ok", "diverged/failed", "mean rms_error_deg", "max rms_error_deg"], body)
         typer.echo(f"{len(outcome.rows)} runs: {outcome.ran} run now, {outcome.skipped} already complete; "
                    f"{outcome.count('ok')} ok, {outcome.count('diverged')} diverged, {failed} failed")
-        typer.echo(f"wrote {spec.out / 'summary.csv'}, {spec.out / 'summary.h5'}"
-                   + (f" and {len(outcome.files) - 2} plots" if len(outcome.files) > 2 else ""))
+        tables = [p for p in outcome.files if p.suffix != ".png"]
+        pngs = len(outcome.files) - len(tables)
+        typer.echo("wrote " + ", ".join(str(p) for p in tables) + (f" and {plural(pngs, 'plot')}" if pngs else ""))
     raise typer.Exit(1 if failed else 0)
 
 
 @app.command()
 def batch(
-    files: Annotated[List[Path], typer.Argument(help="Scenario files, each optionally with an expect: block.")],
-    junit: Annotated[Optional[Path], typer.Option("--junit", help="Write a JUnit XML report here.")] = None,
-    workers: Annotated[Optional[int], typer.Option("--workers", min=1, help="Worker processes (default: all cores).")] = None,
-    out: Annotated[Path, typer.Option("--out", help="Directory for the runs' HDF5 files.")] = Path("results/batch"),
+    files: Annotated[List[Path], typer.Argument(metavar="FILE", help="Scenario files, each optionally with an expect: block.")],
+    junit: Annotated[Optional[Path], typer.Option("--junit", metavar="FILE", help="Write a JUnit XML report here.")] = None,
+    workers: Annotated[Optional[int], typer.Option("--workers", min=1, metavar="N", help="Worker processes (default: all cores).")] = None,
+    out: Annotated[Path, typer.Option("--out", metavar="DIR", help="Directory for the runs' HDF5 files.")] = Path("results/batch"),
     no_progress: NoProgress = False,
 ) -> None:
     """Run scenarios and check their expectations (CI gate): exit 1 if any fails."""
@@ -438,14 +457,17 @@ def _print_tree(data, indent: int = 0) -> None:
 
 @app.command()
 def analyze(
-    file: Annotated[Path, typer.Argument(help="Scenario YAML file.")],
-    run_file: Annotated[Optional[Path], typer.Option("--run", help="FS-MRAC run (.h5) for the Lyapunov bounds (4.32), (4.33).")] = None,
+    file: Annotated[Path, typer.Argument(metavar="FILE", help="Scenario YAML file.")],
+    run_file: Annotated[Optional[Path], typer.Option("--run", metavar="FILE", help="FS-MRAC run (.h5) for the Lyapunov bounds (4.32), (4.33).")] = None,
     set_: SetOption = None,
-    out: Annotated[Optional[Path], typer.Option("--out", help="Directory for the Bode plots (default results/analysis/<name>).")] = None,
+    out: Annotated[Optional[Path], typer.Option("--out", metavar="DIR", help="Directory for the Bode plots (default results/analysis/<name>).")] = None,
     json_: JsonFlag = False,
+    open_loop_angle_deg: Annotated[Optional[float], typer.Option("--open-loop-angle-deg", help="Initial roll angle (deg) of the open-loop analysis (default: the plant's, or 0.1 rad if it starts at rest at the origin).")] = None,
+    open_loop_rate_deg_s: Annotated[Optional[float], typer.Option("--open-loop-rate-deg-s", help="Initial roll rate (deg/s) of the open-loop analysis.")] = None,
 ) -> None:
-    """Design, MFC transfer functions and Bode plots, sampled and linearised loop stability, Lyapunov bounds."""
+    """Design, open-loop wing rock, MFC transfer functions and Bode plots, sampled and linearised loop stability, Lyapunov bounds."""
     from .analysis import frequency, stability
+    from .analysis.open_loop import open_loop_analysis
     from .api import design_summary
     from .errors import OutputError
     from .storage import check_writable, read_result
@@ -468,6 +490,9 @@ def analyze(
     except OutputError as exc:
         _fail(str(exc))
     report = {"design": design_summary(scenario)}
+    report["open_loop"] = open_loop_analysis(
+        scenario, None if open_loop_angle_deg is None else math.radians(open_loop_angle_deg),
+        None if open_loop_rate_deg_s is None else math.radians(open_loop_rate_deg_s))
     mfc = frequency.mfc_frequency_analysis(scenario)
     report["mfc_frequency"] = mfc
     d, n = mfc["disturbance_to_roll_angle"], mfc["noise_to_roll_angle"]
@@ -493,12 +518,108 @@ def analyze(
         _print_tree(report)
 
 
+def _is_sweep_file(path: Path) -> bool:
+    import yaml
+
+    try:
+        data = yaml.safe_load(path.read_text())
+    except (OSError, yaml.YAMLError):
+        return False  # the scenario loader reports it
+    return isinstance(data, dict) and "base" in data and "grid" in data
+
+
+def _sweep_margins(file, set_, workers, rms_factor, only, out, json_, no_progress) -> None:
+    from .analysis.margins import measure_sweep_margins, plot_sweep_margins
+    from .errors import ConfigError, OutputError
+    from .storage import atomic_path, check_writable
+    from .sweep.spec import load_sweep
+
+    try:
+        spec = load_sweep(file, None, None, set_, out)
+        check_writable(spec.out)
+    except (ConfigError, OutputError) as exc:
+        _fail(str(exc))
+    counter = _Counter("margins: sweep points", not no_progress and not json_)
+    try:
+        sweep = measure_sweep_margins(spec, workers, rms_factor, only, progress=counter)
+    finally:
+        counter.close()
+    with atomic_path(spec.out / "margins.json") as tmp:
+        tmp.write_text(json.dumps(_jsonable(sweep), indent=2))
+    names = sorted({name for p in sweep["points"] for name in p.get("margins", {})})
+    figures = []
+    for name in names:
+        try:
+            figures.append(str(plot_sweep_margins(sweep, name, spec.out / f"{name}.png")))
+        except ValueError:
+            pass
+    if json_:
+        typer.echo(json.dumps(_jsonable(sweep), indent=2))
+        return
+    rows = []
+    for p in sweep["points"]:
+        where = ", ".join(f"{k}={v}" for k, v in p["point"].items())
+        for name, m in p.get("margins", {}).items():
+            low, high = m["bracket"]
+            prediction = (m.get("linear_prediction") or {}).get("value")
+            rows.append([where, name, f"[{_number(low)}, {_number(high) if high is not None else 'open'}]",
+                         _number(prediction) if prediction is not None else "-"])
+        if p.get("note"):
+            rows.append([where, "-", p["note"], "-"])
+    _metrics_table(f"margins over {spec.name}", ["point", "margin", "bracket", "linear"], rows)
+    typer.echo(f"wrote {spec.out / 'margins.json'}" + (f" and {', '.join(figures)}" if figures else ""))
+
+
+@app.command()
+def margins(
+    file: Annotated[Path, typer.Argument(help="Scenario YAML file (its law is studied).")],
+    set_: SetOption = None,
+    workers: Annotated[Optional[int], typer.Option("--workers", min=1, help="Worker processes (default: all cores).")] = None,
+    rms_factor: Annotated[float, typer.Option("--rms-factor", min=1.0, help="A run is acceptable while its RMS error is at most this times the nominal run's.")] = 2.0,
+    only: Annotated[Optional[List[str]], typer.Option("--only", help="Measure only this margin (repeatable): delay_measurement, delay_command, effectiveness_down, effectiveness_up, actuator_omega, sample_time, limit_deg.")] = None,
+    out: Annotated[Optional[Path], typer.Option("--out", help="Sweep files only: directory for margins.json and one figure per margin (default: the sweep's out).")] = None,
+    json_: JsonFlag = False,
+    no_progress: NoProgress = False,
+) -> None:
+    """Margins by bisection on simulations (each with its bracket) next to the linear predictions.
+
+    FILE may be a sweep file (base: + grid:): then the margins of every grid point,
+    a table, DIR/margins.json and DIR/<margin>.png against the first numeric axis."""
+    from .analysis.margins import measure_margins
+
+    if _is_sweep_file(file):
+        _sweep_margins(file, set_, workers, rms_factor, only, out, json_, no_progress)
+        return
+    scenario = _load(file, set_)
+    counter = _Counter("margins searches done", not no_progress and not json_)
+    try:
+        report = measure_margins(scenario, workers=workers, rms_factor=rms_factor, only=only,
+                                 progress=lambda rounds, done, total: counter(done, total))
+    finally:
+        counter.close()
+    if json_:
+        typer.echo(json.dumps(_jsonable(report), indent=2))
+    else:
+        rows = []
+        for name, m in report["margins"].items():
+            low, high = m["bracket"]
+            bracket = f"[{_number(low)}, {_number(high) if high is not None else 'open'}]"
+            prediction = (m.get("linear_prediction") or {}).get("value")
+            rows.append([name, m["unit"], _number(m["nominal"]), _number(m["margin"]) if m["margin"] is not None else "-",
+                         bracket, _number(prediction) if prediction is not None else "-", str(m["runs"])])
+        _metrics_table(f"margins: {scenario.name} ({scenario.controller.kind}); {report['criterion']}",
+                       ["margin", "unit", "nominal", "measured", "bracket", "linear", "runs"], rows)
+        if report.get("note"):
+            typer.echo(report["note"])
+    raise typer.Exit(0 if report["nominal"]["status"] == "ok" else 1)
+
+
 @app.command()
 def rejection(
-    file: Annotated[Path, typer.Argument(help="Scenario YAML file (its controller is studied).")],
+    file: Annotated[Path, typer.Argument(metavar="FILE", help="Scenario YAML file (its controller is studied).")],
     set_: SetOption = None,
-    out: Annotated[Optional[Path], typer.Option("--out", help="Directory (default results/rejection/<name>).")] = None,
-    workers: Annotated[Optional[int], typer.Option("--workers", min=1, help="Worker processes (default: all cores).")] = None,
+    out: Annotated[Optional[Path], typer.Option("--out", metavar="DIR", help="Directory (default results/rejection/<name>).")] = None,
+    workers: Annotated[Optional[int], typer.Option("--workers", min=1, metavar="N", help="Worker processes (default: all cores).")] = None,
     no_progress: NoProgress = False,
 ) -> None:
     """Empirical disturbance rejection (section 4.5, Figure 4.11) against the MFC's analytic magnitude."""
@@ -543,8 +664,8 @@ def rejection(
 
 @app.command()
 def fourier(
-    window: Annotated[float, typer.Option(help="Window t_f (s) on which f(t) = t is approximated.")] = 50.0,
-    out: Annotated[Path, typer.Option("--out", help="Directory for fig_4_2.png and fig_4_3.png.")] = Path("results/fourier"),
+    window: Annotated[float, typer.Option(metavar="SECONDS", help="Window t_f (s) on which f(t) = t is approximated.")] = 50.0,
+    out: Annotated[Path, typer.Option("--out", metavar="DIR", help="Directory for fig_4_2.png and fig_4_3.png.")] = Path("results/fourier"),
     json_: JsonFlag = False,
 ) -> None:
     """Fourier approximation of f(t) = t on a window: error against N and T / window (Figures 4.2, 4.3)."""
@@ -572,10 +693,10 @@ def fourier(
 
 @app.command()
 def reproduce(
-    out: Annotated[Optional[Path], typer.Option("--out", help="Report directory (default results/reproduction, "
+    out: Annotated[Optional[Path], typer.Option("--out", metavar="DIR", help="Report directory (default results/reproduction, "
                                                 "with --quick results/reproduction-quick).")] = None,
     quick: Annotated[bool, typer.Option("--quick", help="Reduced grids, no Monte Carlo (CI: under a minute).")] = False,
-    workers: Annotated[Optional[int], typer.Option("--workers", min=1, help="Worker processes (default: all cores).")] = None,
+    workers: Annotated[Optional[int], typer.Option("--workers", min=1, metavar="N", help="Worker processes (default: all cores).")] = None,
     no_progress: NoProgress = False,
 ) -> None:
     """Regenerate every thesis experiment into figures and REPRODUCTION.md, with verdicts."""
@@ -592,6 +713,59 @@ def reproduce(
     rows = [[s.figure, c.verdict, c.text[:90]] for s in sections for c in s.claims]
     _metrics_table("verdicts", ["figure", "verdict", "claim"], rows)
     typer.echo(f"wrote {path}")
+
+
+@app.command("list")
+def list_components(
+    family: Annotated[Optional[str], typer.Argument(metavar="FAMILY", help="plant, actuator, command, disturbance, noise or controller (default: all).")] = None,
+    json_: JsonFlag = False,
+) -> None:
+    """Every registered component with its keys, types, defaults, units and summary."""
+    from .api import components
+    from .errors import ConfigError
+
+    try:
+        listing = components(family)
+    except ConfigError as exc:
+        _fail(str(exc))
+    if json_:
+        typer.echo(json.dumps(listing, indent=2, ensure_ascii=False))
+        return
+    for name, specs in listing.items():
+        typer.echo(f"{name}:")
+        for spec in specs:
+            title = f"{spec['title']}: " if spec["title"] != spec["kind"] else ""
+            typer.echo(f"  {spec['kind']}{' (default)' if spec['default'] else ''} - {title}{spec['summary']}")
+            rows = [[k["key"], k["type"], _default_text(k), k["units"], k["constraints"], k["description"]]
+                    for k in spec["keys"]]
+            if not rows:
+                typer.echo("      (no keys)")
+                continue
+            widths = [max(len(r[i]) for r in rows) for i in range(5)]
+            for row in rows:
+                cells = [cell.ljust(width) for cell, width in zip(row, widths)] + [row[5]]
+                typer.echo(("      " + "  ".join(cells)).rstrip())
+
+
+def _default_text(key: dict) -> str:
+    if key["required"]:
+        return "(required)"
+    value = key["default"]
+    if value is None:
+        return "null"
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, list):
+        return "[" + ", ".join(f"{v:g}" if isinstance(v, float) else str(v) for v in value) + "]"
+    return f"{value:g}" if isinstance(value, float) else str(value)
+
+
+@app.command()
+def schema() -> None:
+    """Print the JSON Schema of scenario files (for editors: fsmrac schema > fsmrac.schema.json)."""
+    from .api import scenario_schema
+
+    typer.echo(json.dumps(scenario_schema(), indent=2, ensure_ascii=False))
 
 
 def main() -> None:  # pragma: no cover - entry point
