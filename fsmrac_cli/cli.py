@@ -204,7 +204,7 @@ def validate(
         try:
             if is_sweep_file(_read_yaml(path, path)):
                 spec = load_sweep(path, overrides=set_)
-                typer.echo(f"ok: {path} (sweep {spec.name}: {len(spec.runs)} runs into {spec.out})")
+                typer.echo(f"ok: {path} (sweep {spec.name}: {plural(len(spec.runs), 'run')} into {spec.out})")
                 continue
             scenario = load_scenario(path, set_ or [])
         except ConfigError as exc:
@@ -371,7 +371,7 @@ def sweep(
                              _number(sum(ok) / len(ok)) if ok else "n/a", _number(max(ok)) if ok else "n/a"])
             _metrics_table(f"sweep {spec.name} (per point, over seeds)",
                            [*axis_keys, "runs", "ok", "diverged/failed", "mean rms_error_deg", "max rms_error_deg"], body)
-        typer.echo(f"{len(outcome.rows)} runs: {outcome.ran} run now, {outcome.skipped} already complete; "
+        typer.echo(f"{plural(len(outcome.rows), 'run')}: {outcome.ran} run now, {outcome.skipped} already complete; "
                    f"{outcome.count('ok')} ok, {outcome.count('diverged')} diverged, {failed} failed")
         tables = [p for p in outcome.files if p.suffix != ".png"]
         pngs = len(outcome.files) - len(tables)
@@ -659,7 +659,7 @@ def rejection(
     _metrics_table(f"rejection: {scenario.name} ({scenario.controller.kind})", header, body)
     typer.echo(f"wrote {table} and {figure}")
     if failed:
-        typer.echo(f"{len(failed)} of {len(rows)} runs failed (status failed in the table)", err=True)
+        typer.echo(f"{len(failed)} of {plural(len(rows), 'run')} failed (status failed in the table)", err=True)
     raise typer.Exit(1 if failed else 0)
 
 
