@@ -149,6 +149,19 @@ def _thin(signals: dict, weights=None):
     return thin, (None if weights is None else weights[index])
 
 
+#: SI units of a record signal -> (shown units, factor): degrees at this edge only
+_SHOWN = {"rad": ("deg", DEG), "rad/s": ("deg/s", DEG), "rad/s^2": ("deg/s²", DEG)}
+
+
+def shown(name: str, info: Optional[dict] = None) -> tuple[str, float]:
+    """Units a figure shows a record signal in, and the factor from its declared SI
+    units (``info``: a run's ``signal_info``, else :data:`simulation.result.SIGNALS`)."""
+    if info is None or name not in info:
+        from .simulation.result import SIGNALS as info
+    units = info[name][0] if name in info else ""
+    return _SHOWN.get(units, (units, 1.0))
+
+
 def _held_command(t: np.ndarray, command: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """The command as the controller holds it, without a change at the final sample
     (a step sequence's next period begins exactly at the end and lasts no time)."""
@@ -209,26 +222,29 @@ def plot_result(result, directory: Path, stem: str) -> list[Path]:
         paths.append(_save(fig, directory / f"{stem}_{name}.png"))
         plt.close(fig)
 
+    info = getattr(result, "signal_info", None)
+    angle, k = shown("roll_angle", info)
     fig, (ax,) = figure()
     tc, command = _held_command(t, s["command"])
-    ax.plot(tc, command * DEG, color=COMMAND_COLOR, lw=1, drawstyle="steps-post", label="command r")
-    ax.plot(t, s["reference_roll_angle"] * DEG, color=REFERENCE_COLOR, lw=1.6, label="reference model $φ_{r}$")
-    ax.plot(t, s["roll_angle"] * DEG, color=color, lw=1, label=f"plant φ ({words})")
-    ax.set_ylabel("roll angle (deg)")
+    ax.plot(tc, command * k, color=COMMAND_COLOR, lw=1, drawstyle="steps-post", label="command r")
+    ax.plot(t, s["reference_roll_angle"] * k, color=REFERENCE_COLOR, lw=1.6, label="reference model $φ_{r}$")
+    ax.plot(t, s["roll_angle"] * k, color=color, lw=1, label=f"plant φ ({words})")
+    ax.set_ylabel(f"roll angle ({angle})")
     mark_divergence(ax)
     finish(fig, [ax], "roll_angle")
 
     fig, (ax,) = figure()
-    ax.plot(t, (s["roll_angle"] - s["reference_roll_angle"]) * DEG, color=color, lw=1, label=f"{words}")
+    ax.plot(t, (s["roll_angle"] - s["reference_roll_angle"]) * k, color=color, lw=1, label=f"{words}")
     ax.axhline(0.0, color="black", lw=0.6)
-    ax.set_ylabel("tracking error $φ - φ_{r}$ (deg)")
+    ax.set_ylabel(f"tracking error $φ - φ_{{r}}$ ({angle})")
     mark_divergence(ax)
     finish(fig, [ax], "tracking_error")
 
+    surface, k = shown("aileron", info)
     fig, (ax,) = figure()
-    ax.plot(t, s["aileron_command"] * DEG, color="tab:gray", lw=0.8, label="commanded $u_{c}$")
-    ax.plot(t, s["aileron"] * DEG, color=color, lw=1, label="actuated u")
-    ax.set_ylabel("aileron (deg)")
+    ax.plot(t, s["aileron_command"] * k, color="tab:gray", lw=0.8, label="commanded $u_{c}$")
+    ax.plot(t, s["aileron"] * k, color=color, lw=1, label="actuated u")
+    ax.set_ylabel(f"aileron ({surface})")
     mark_divergence(ax)
     finish(fig, [ax], "aileron")
 
