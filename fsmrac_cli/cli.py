@@ -515,12 +515,13 @@ def _sweep_margins(file, set_, workers, rms_factor, only, out, json_, no_progres
 
 @app.command()
 def margins(
-    file: Annotated[Path, typer.Argument(help="Scenario YAML file (its law is studied).")],
+    files: Annotated[List[Path], typer.Argument(metavar="FILE...", help="Scenario YAML files (their laws are studied), or one sweep file.")],
     set_: SetOption = None,
     workers: Annotated[Optional[int], typer.Option("--workers", min=1, help="Worker processes (default: all cores).")] = None,
     rms_factor: Annotated[float, typer.Option("--rms-factor", min=1.0, help="A run is acceptable while its RMS error is at most this times the nominal run's.")] = 2.0,
     only: Annotated[Optional[List[str]], typer.Option("--only", help="Measure only this margin (repeatable): delay_measurement, delay_command, effectiveness_down, effectiveness_up, actuator_omega, sample_time, limit_deg.")] = None,
     out: Annotated[Optional[Path], typer.Option("--out", help="Sweep files only: directory for margins.json and one figure per margin (default: the sweep's out).")] = None,
+    markdown: Annotated[Optional[Path], typer.Option("--markdown", help="Also write the tables as Markdown to this file.")] = None,
     json_: JsonFlag = False,
     no_progress: NoProgress = False,
 ) -> None:
@@ -528,33 +529,40 @@ def margins(
 
     FILE may be a sweep file (base: + grid:): then the margins of every grid point,
     a table, DIR/margins.json and DIR/<margin>.png against the first numeric axis."""
-    from .analysis.margins import measure_margins
+    from .analysis.margins import markdown_tables, measure_margins
+    from .storage import atomic_path
 
-    if _is_sweep_file(file):
-        _sweep_margins(file, set_, workers, rms_factor, only, out, json_, no_progress)
+    if len(files) == 1 and _is_sweep_file(files[0]):
+        _sweep_margins(files[0], set_, workers, rms_factor, only, out, json_, no_progress)
         return
-    scenario = _load(file, set_)
-    counter = _Counter("margins searches done", not no_progress and not json_)
-    try:
-        report = measure_margins(scenario, workers=workers, rms_factor=rms_factor, only=only,
-                                 progress=lambda rounds, done, total: counter(done, total))
-    finally:
-        counter.close()
+    scenarios = [_load(file, set_) for file in files]
+    reports = []
+    for scenario in scenarios:
+        counter = _Counter(f"margins of {scenario.name}: searches done", not no_progress and not json_)
+        try:
+            reports.append(measure_margins(scenario, workers=workers, rms_factor=rms_factor, only=only,
+                                           progress=lambda rounds, done, total: counter(done, total)))
+        finally:
+            counter.close()
+    if markdown is not None:
+        with atomic_path(markdown) as tmp:
+            tmp.write_text(markdown_tables(reports))
     if json_:
-        typer.echo(json.dumps(_jsonable(report), indent=2))
+        typer.echo(json.dumps(_jsonable(reports[0] if len(reports) == 1 else reports), indent=2))
     else:
-        rows = []
-        for name, m in report["margins"].items():
-            low, high = m["bracket"]
-            bracket = f"[{_number(low)}, {_number(high) if high is not None else 'open'}]"
-            prediction = (m.get("linear_prediction") or {}).get("value")
-            rows.append([name, m["unit"], _number(m["nominal"]), _number(m["margin"]) if m["margin"] is not None else "-",
-                         bracket, _number(prediction) if prediction is not None else "-", str(m["runs"])])
-        _metrics_table(f"margins: {scenario.name} ({scenario.controller.kind}); {report['criterion']}",
-                       ["margin", "unit", "nominal", "measured", "bracket", "linear", "runs"], rows)
-        if report.get("note"):
-            typer.echo(report["note"])
-    raise typer.Exit(0 if report["nominal"]["status"] == "ok" else 1)
+        for scenario, report in zip(scenarios, reports):
+            rows = []
+            for name, m in report["margins"].items():
+                low, high = m["bracket"]
+                bracket = f"[{_number(low)}, {_number(high) if high is not None else 'open'}]"
+                prediction = (m.get("linear_prediction") or {}).get("value")
+                rows.append([name, m["unit"], _number(m["nominal"]), _number(m["margin"]) if m["margin"] is not None else "-",
+                             bracket, _number(prediction) if prediction is not None else "-", str(m["runs"])])
+            _metrics_table(f"margins: {scenario.name} ({scenario.controller.kind}); {report['criterion']}",
+                           ["margin", "unit", "nominal", "measured", "bracket", "linear", "runs"], rows)
+            if report.get("note"):
+                typer.echo(report["note"])
+    raise typer.Exit(0 if all(r["nominal"]["status"] == "ok" for r in reports) else 1)
 
 
 @app.command()

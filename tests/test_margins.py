@@ -99,7 +99,7 @@ def test_linear_predictions_of_the_three_thesis_laws():
 
 def test_margins_cli_json(tmp_path):
     out = CliRunner().invoke(app, ["margins", str(CONFIGS / "mfc_challenge_step.yaml"), "--set", "duration=5.0",
-                                   "--only", "sample_time", "--workers", "1", "--json"])
+                                   "--markdown", str(tmp_path / "m.md"), "--only", "sample_time", "--workers", "1", "--json"])
     assert out.exit_code == 0, out.output
     report = json.loads(out.output)
     assert list(report["margins"]) == ["sample_time"]
@@ -107,6 +107,8 @@ def test_margins_cli_json(tmp_path):
     margin = report["margins"]["sample_time"]
     assert margin["bracket"][0] < margin["bracket"][1] and margin["runs"] >= 3
     assert math.isfinite(report["nominal"]["rms_error_deg"])
+    text = (tmp_path / "m.md").read_text()
+    assert "### mfc_challenge_step (mfc)" in text and "| sample_time | s | 0.0001 | [" in text
 
 
 def test_margins_over_a_sweep_file(tmp_path):

@@ -364,3 +364,30 @@ def plot_sweep_margins(sweep: dict, margin: str, path):
     _save(fig, path)
     plt.close(fig)
     return path
+
+
+def _cell(value) -> str:
+    return "open" if value is None else f"{value:.4g}"
+
+
+def markdown_tables(reports: list[dict]) -> str:
+    """One Markdown table per scenario: margin, bracket, first failure, linear prediction."""
+    lines = []
+    for report in reports:
+        lines += [f"### {report['scenario']} ({report['controller']})", "",
+                  f"Criterion: {report['criterion']}; nominal RMS error "
+                  f"{report['nominal'].get('rms_error_deg', float('nan')):.4g} deg, status {report['nominal']['status']}.", ""]
+        if report.get("note"):
+            lines += [report["note"], ""]
+            continue
+        lines += ["| margin | unit | nominal | bracket [acceptable, not] | first failure | linear prediction | method |",
+                  "|---|---|---|---|---|---|---|"]
+        for name, m in report["margins"].items():
+            low, high = m["bracket"]
+            prediction = m.get("linear_prediction") or {}
+            value = prediction.get("value")
+            lines.append(f"| {name} | {m['unit']} | {m['nominal']:.4g} | [{_cell(low)}, {_cell(high)}] | "
+                         f"{m.get('first_failure', m.get('note', ''))} | "
+                         f"{_cell(value) if prediction else '-'} | {prediction.get('method', '')} |")
+        lines.append("")
+    return "\n".join(lines)
