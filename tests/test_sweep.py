@@ -52,7 +52,8 @@ def test_shipped_sweep_files_resolve():
     sizes = {}
     for path in sorted((CONFIGS / "sweeps").glob("*.yaml")):
         sizes[path.stem] = len(load_sweep(path).runs)
-    assert sizes == {"actuator": 36, "actuator_sample_time": 24, "gusts": 9, "monte_carlo": 96, "sample_time": 24}
+    assert sizes == {"actuator": 36, "actuator_sample_time": 24, "dryden": 36, "gusts": 9, "monte_carlo": 96,
+                     "sample_time": 24}
 
 
 def test_sweep_runs_resumes_and_summarises(tmp_path):
