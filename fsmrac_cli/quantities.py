@@ -126,7 +126,7 @@ def key_quantity(key: str, scenario=None) -> Quantity:
             return field_quantity(model, parts[1], section=parts[0].replace("_", " "), key=key)
     except KeyError:
         pass
-    return Quantity(key, key.replace("_", " "))
+    return Quantity(key, key.replace(".", " ").replace("_", " "))
 
 
 def signal_quantity(name: str) -> Quantity:

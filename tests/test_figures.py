@@ -282,9 +282,36 @@ def test_groups_figure(tmp_path):
     (_, fig), = figures
     report = look(fig, unitless=("controller",))
     assert report["xlabels"] == ["controller"]
-    assert f"{FS}: mean, 95 % interval" in report["legend"]
-    assert "MFC: 6 of 6 runs diverged or failed" in report["legend"]
-    assert [t.get_text() for t in _data_axes(fig)[0].get_xticklabels()] == ["MFC", FS]
+    assert report["legend"] == ["MFC", FS, "mean, 95 % interval", "single runs (n = 0–6 runs)",
+                                "diverged or failed (count/runs)"]
+    ax = _data_axes(fig)[0]
+    assert [t.get_text() for t in ax.get_xticklabels()] == ["MFC", FS]
+    assert [t.get_text() for t in ax.texts] == ["6/6"]  # all six MFC runs diverged
+
+
+def test_two_categorical_axes_side_by_side(tmp_path):
+    rows = []
+    for severity in ("light", "moderate", "severe"):
+        for controller, words in (({"kind": "mfc"}, "MFC"), ({"kind": "fsmrac", "leakage": "sigma"}, FS)):
+            for seed in range(4):
+                rows.append({"point": {"disturbance.severity": severity, "controller": controller},
+                             "labels": {"disturbance.severity": severity, "controller": controller["kind"]},
+                             "words": {"controller": words}, "seed": seed, "status": "ok",
+                             "rms_error_deg": 0.1 + seed * 0.01 + (0.5 if words == "MFC" else 0.0)})
+    axes = [Axis("disturbance.severity", ("light", "moderate", "severe")),
+            Axis("controller", ({"kind": "mfc"}, {"kind": "fsmrac", "leakage": "sigma"}))]
+    with recording() as figures:
+        plot_sweep(rows, axes, tmp_path, scenario=make())
+    (_, fig), = figures
+    report = look(fig, unitless=("disturbance severity",))
+    ax = _data_axes(fig)[0]
+    assert [t.get_text() for t in ax.get_xticklabels()] == ["light", "moderate", "severe"]
+    assert report["legend"][:2] == ["MFC", FS] and "mean (interval from n = 5)" in report["legend"]
+    means = [line for line in ax.get_lines() if line.get_marker() == "o"]
+    assert len(means) == 6 and {line.get_color() for line in means} == {controller_color("MFC"), controller_color(FS)}
+    # side by side: MFC left of FS-MRAC in every category
+    xs = sorted((float(line.get_xdata()[0]), line.get_color()) for line in means)
+    assert [c for _, c in xs] == [controller_color("MFC"), controller_color(FS)] * 3
 
 
 def test_analysis_figures(tmp_path):

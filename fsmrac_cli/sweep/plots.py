@@ -252,55 +252,99 @@ def _map(rows, ax_x, ax_y, others, out_dir, metric, scenario) -> Path:
     return path
 
 
+def _is_section(axis) -> bool:
+    """A sweep axis over whole component sections (``controller: [{kind: mfc}, ...]``)."""
+    from ..config import COMPONENTS
+
+    return axis.key in COMPONENTS
+
+
+def _value_text(row, axis, scenario) -> str:
+    """A row's value on ``axis`` for a tick label: a section in words, a number in the
+    axis's display units, anything else as written."""
+    if _is_section(axis):
+        return _words(row, axis, scenario)
+    value = row["point"][axis.key]
+    if isinstance(value, (int, float)) and not isinstance(value, bool):
+        _, factor = key_quantity(axis.key, scenario).scale(axis.values)
+        return f"{float(value) * factor:g}"
+    return str(row["labels"][axis.key])
+
+
 def _groups(rows, others, out_dir, metric, scenario) -> Path:
+    """Sweeps without a numeric axis: the runs (dots), their mean and, from
+    :data:`MIN_BAND` runs on, the 95 % interval, per category of the axes; a
+    section axis (the controller) is the colour, side by side in each category."""
+    from matplotlib.lines import Line2D
+
     plt = _pyplot()
     mq = metric_quantity(metric)
-    fig, ax = plt.subplots(figsize=(9, 4.2), layout="constrained")
-    labels, colour_of = [], {}
+    colour_axis = next((a for a in others if _is_section(a)), None)
+    x_axes = [a for a in others if a is not colour_axis] or ([colour_axis] if colour_axis else [])
+    categories, colours, cells = [], [], defaultdict(list)
     for row in rows:
-        label, colour_key = _group(row, others, scenario)
-        if label not in labels:
-            labels.append(label)
-            colour_of[label] = colour_key
-    failed_total = 0
-    highs = []
-    for i, label in enumerate(labels):
-        members = [r for r in rows if _group(r, others, scenario)[0] == label]
-        values = [r[metric] for r in members if r["status"] == "ok" and np.isfinite(r[metric])]
-        failed = len(members) - len(values)
-        failed_total += failed
-        color = controller_color(colour_of[label])
-        mean, half = interval(values)
-        n = len(values)
-        if n:
-            spread = np.linspace(-0.18, 0.18, n) if n > 1 else np.zeros(1)
-            ax.plot(i + spread, values, ".", color=color, alpha=0.45, label=f"{label}: runs (n = {n})")
-            if n >= MIN_BAND:
-                ax.errorbar([i], [mean], yerr=[half], fmt="o", capsize=6, color=color, ms=7,
-                            label=f"{label}: mean, 95 % interval")
-            else:
-                ax.plot([i], [mean], "o", color=color, ms=7, label=f"{label}: mean")
-            highs.append(max(values) if n else mean + half)
-            highs.append(mean + half)
-        if failed:
-            ax.plot([i], [0.97], "x", color=DIVERGED_COLOR, ms=9, mew=2, transform=ax.get_xaxis_transform(),
-                    label=f"{label}: {failed} of {len(members)} runs diverged or failed")
-    ax.set_xticks(range(len(labels)), labels, fontsize=8)
-    ax.set_xlim(-0.6, len(labels) - 0.4)
-    ax.set_xlabel(", ".join(math_label(key_quantity(a.key, scenario).name) for a in others) or "runs")
-    lows = [line.get_ydata() for line in ax.get_lines() if line.get_marker() != "x"]
-    if lows:
-        data = np.concatenate([np.asarray(v, dtype=float) for v in lows] + [np.asarray(highs, dtype=float)])
-        low, high = float(np.nanmin(data)), float(np.nanmax(data))
-        for collection in ax.collections:
-            for seg in getattr(collection, "get_segments", lambda: [])():
-                low, high = min(low, float(np.min(seg[:, 1]))), max(high, float(np.max(seg[:, 1])))
+        category = "\n".join(_value_text(row, a, scenario) for a in x_axes) or "all runs"
+        colour = _words(row, colour_axis, scenario) if colour_axis else category
+        if category not in categories:
+            categories.append(category)
+        if colour not in colours:
+            colours.append(colour)
+        cells[(category, colour)].append(row)
+    dodge = colour_axis is not None and x_axes != [colour_axis]
+    width = 0.8 / len(colours) if dodge else 0.8
+    fig, ax = plt.subplots(figsize=(min(13.0, max(8.0, 1.1 * len(categories) * (len(colours) if dodge else 1) + 4)), 4.4),
+                           layout="constrained")
+    banded = bad_any = False
+    counts = set()
+    ys = []
+    for i, category in enumerate(categories):
+        for j, colour in enumerate(colours):
+            members = cells.get((category, colour))
+            if not members:
+                continue
+            x = i + ((j - (len(colours) - 1) / 2) * width if dodge else 0.0)
+            values = [r[metric] for r in members if r["status"] == "ok" and np.isfinite(r[metric])]
+            color = controller_color(colour)
+            n = len(values)
+            counts.add(n)
+            if n:
+                mean, half = interval(values)
+                spread = np.linspace(-0.3, 0.3, n) * width if n > 1 else np.zeros(1)
+                ax.plot(x + spread, values, ".", color=color, alpha=0.45)
+                if n >= MIN_BAND:
+                    ax.errorbar([x], [mean], yerr=[half], fmt="o", capsize=5, color=color, ms=7)
+                    banded = True
+                    ys += [mean - half, mean + half]
+                else:
+                    ax.plot([x], [mean], "o", color=color, ms=7)
+                ys += values
+            failed = len(members) - n
+            if failed:
+                bad_any = True
+                ax.plot([x], [0.97], "x", color=DIVERGED_COLOR, ms=9, mew=2, transform=ax.get_xaxis_transform())
+                ax.annotate(f"{failed}/{len(members)}", (x, 0.97), xycoords=("data", "axes fraction"),
+                            textcoords="offset points", xytext=(0, -14), ha="center", fontsize=7, color=DIVERGED_COLOR)
+    handles = [Line2D([], [], ls="", marker="o", ms=7, color=controller_color(c), label=c) for c in colours
+               if dodge or len(colours) > 1]
+    spread = (f"n = {min(counts)} runs each" if len(counts) == 1 else f"n = {min(counts)}–{max(counts)} runs")
+    handles.append(Line2D([], [], ls="", marker="o", ms=7, color="gray",
+                          label="mean" + (", 95 % interval" if banded else f" (interval from n = {MIN_BAND})")))
+    handles.append(Line2D([], [], ls="", marker=".", color="gray", alpha=0.6, label=f"single runs ({spread})"))
+    if bad_any:
+        handles.append(Line2D([], [], ls="", marker="x", ms=9, mew=2, color=DIVERGED_COLOR,
+                              label="diverged or failed (count/runs)"))
+    ax.set_xticks(range(len(categories)), categories, fontsize=8)
+    ax.set_xlim(-0.6, len(categories) - 0.4)
+    if ys:
+        low, high = float(np.nanmin(ys)), float(np.nanmax(ys))
         span = high - low or abs(high) or 1.0
-        ax.set_ylim(low - 0.1 * span, high + 0.2 * span)
+        ax.set_ylim(low - 0.1 * span, high + 0.25 * span)
+    ax.set_xlabel(", ".join(math_label(key_quantity(a.key, scenario).name) for a in x_axes) or "runs")
     ax.set_ylabel(math_label(mq.label()))
-    ax.set_title(math_label(f"{mq.name} per group over seeds"), fontsize=10)
+    ax.set_title(math_label(f"{mq.name} over seeds"), fontsize=10)
     ax.grid(alpha=0.3, axis="y")
-    legend_outside(ax)
+    ax.legend(handles=handles, loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0, fontsize=8,
+              frameon=False)
     path = out_dir / f"{metric}_by_group.png"
     _save(fig, path)
     plt.close(fig)
