@@ -505,7 +505,7 @@ def fourier(
 @app.command()
 def reproduce(
     out: Annotated[Path, typer.Option("--out", help="Report directory.")] = Path("results/reproduction"),
-    quick: Annotated[bool, typer.Option("--quick", help="Reduced grids, no Monte Carlo (CI: under a minute).")] = False,
+    quick: Annotated[bool, typer.Option("--quick", help="Reduced grids, 2 seeds, 25 s seeded runs (CI: under a minute).")] = False,
     workers: Annotated[Optional[int], typer.Option("--workers", min=1, help="Worker processes (default: all cores).")] = None,
     no_progress: NoProgress = False,
 ) -> None:
