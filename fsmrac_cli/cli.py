@@ -494,7 +494,8 @@ def _sweep_margins(file, set_, workers, rms_factor, only, out, json_, no_progres
     figures = []
     for name in names:
         try:
-            figures.append(str(plot_sweep_margins(sweep, name, spec.out / f"{name}.png")))
+            figures.append(str(plot_sweep_margins(sweep, name, spec.out / f"{name}.png",
+                                                  spec.runs[0].scenario if spec.runs else None)))
         except ValueError:
             pass
     if json_:
@@ -646,7 +647,7 @@ def reproduce(
 
 @app.command("list")
 def list_components(
-    family: Annotated[Optional[str], typer.Argument(metavar="FAMILY", help="plant, actuator, command, disturbance, noise or controller (default: all).")] = None,
+    family: Annotated[Optional[str], typer.Argument(metavar="FAMILY", help="A component family: plant, actuator, command, disturbance, noise, controller, or one a registry adds (default: all).")] = None,
     json_: JsonFlag = False,
 ) -> None:
     """Every registered component with its keys, types, defaults, units and summary."""

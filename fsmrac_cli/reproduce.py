@@ -19,7 +19,7 @@ from typing import Callable, Optional
 import numpy as np
 
 from .config import load_scenario
-from .plotting import DEG, _pyplot, _save, _thin, compare_runs
+from .plotting import DEG, _pyplot, _save, _thin, compare_runs, controller_color, legend_outside, math_label
 from .storage import check_writable, read_result
 
 HOLDS, FAILS, UNSURE = "holds", "does not hold", "cannot tell"
@@ -239,7 +239,7 @@ def _reference_step(path: Path, scenario) -> dict:
     ax.plot(t, step, color="tab:blue")
     ax.axhline(1.0, color="black", lw=0.8)
     ax.set_xlabel("time (s)")
-    ax.set_ylabel("reference roll angle / command")
+    ax.set_ylabel("reference roll angle per unit command")
     ax.set_title(f"reference model step response: overshoot {100 * overshoot:.1f} %, 10-90 % rise {rise:.2f} s",
                  fontsize=10)
     ax.grid(alpha=0.3)
@@ -255,10 +255,11 @@ def _signal_plot(runs: list[tuple[str, dict]], name: str, path: Path, title: str
         sig = _thin(run["signals"])[0]
         ax.plot(sig["time"], sig[name] * DEG, lw=1, label=label, color=["black", "tab:blue", "tab:green"][i % 3])
     ax.set_xlabel("time (s)")
-    ax.set_ylabel(ylabel)
+    ax.set_ylabel(math_label(ylabel))
     ax.set_title(title, fontsize=10)
+    ax.set_xlim(0.0, max(float(run["signals"]["time"][-1]) for _, run in runs))
     ax.grid(alpha=0.3)
-    ax.legend(fontsize=8)
+    legend_outside(ax)
     _save(fig, path)
     plt.close(fig)
     return path
@@ -442,7 +443,7 @@ class Reproduction:
             if i == 0:
                 ax.set_title("Welch estimate of a 20000 s draw; dashed: thesis's 'peak frequencies around 1 rad/s'",
                              fontsize=9)
-                ax.legend(fontsize=8, loc="lower left")
+                legend_outside(ax)
         axes[-1, 0].set_xlabel("time (s)")
         axes[-1, 1].set_xlabel("frequency (rad/s)")
         _save(fig, self._img("fig_2_18.png"))
@@ -883,7 +884,8 @@ class Reproduction:
         spec, outcome = self.sweep("gusts.yaml")
         by = {(float(r["point"]["disturbance.corner"]), r["labels"]["controller"]): r for r in outcome.rows}
         runs = [(f"ex{i + 1}: corner {c:g} rad/s", read_result(Path(by[(c, SIGMA)]["file"]))) for i, c in enumerate((1.0, 3.0, 10.0))]
-        _signal_plot(runs, "gust", self._img("fig_4_12.png"), "gust variants ex1-ex3 (low-pass, peak 15 deg), seed 1", "gust (deg)")
+        _signal_plot(runs, "gust", self._img("fig_4_12.png"), "gust variants ex1-ex3 (low-pass, peak 15 deg), seed 1",
+                     "gust δ_ex, equivalent aileron (deg)")
         _overlay([(f"FS-MRAC, {label}", run) for label, run in runs], self._img("fig_4_13.png"),
                  "FS-MRAC (sigma) under ex1-ex3, seed 1")
         table = [["gust corner (rad/s)", "FS-MRAC sigma", "MRAC", "MFC"]]
@@ -935,7 +937,7 @@ class Reproduction:
         study = _by(self.study, "disturbance.shape", "disturbance.corner", "controller")
         seeds = sorted({k[-1] for k in study})
         centres = sorted({k[1] for k in study})
-        controllers = ((SIGMA, "FS-MRAC", "tab:green"), ("mrac", "MRAC", "tab:red"), ("mfc", "MFC", "tab:blue"))
+        controllers = tuple((key, name, controller_color(name)) for key, name in ((SIGMA, "FS-MRAC"), ("mrac", "MRAC"), ("mfc", "MFC")))
         plt = _pyplot()
         fig, axes = plt.subplots(1, 3, figsize=(14, 4.2), layout="constrained", sharey=True)
         table = [["gust shape", "centre (rad/s)", *[f"{name} RMS (deg)" for _, name, _ in controllers], "FS-MRAC - MFC (deg)"]]
@@ -973,7 +975,7 @@ class Reproduction:
             ax.set_title(f"{shape}: mean ± 95 % interval, {len(seeds)} seeds", fontsize=9)
             ax.grid(alpha=0.3, which="both")
         axes[0].set_ylabel("RMS roll-angle error (deg)")
-        axes[0].legend(fontsize=8)
+        legend_outside(axes[-1])
         _save(fig, self._img("gust_spectrum.png"))
         plt.close(fig)
         lines = []
@@ -1010,8 +1012,7 @@ class Reproduction:
                 means[key] = mean
                 table.append([shape, name, str(len(rs)), str(len(rs) - len(v)), f"{mean:.3f}", f"± {half:.3f}",
                               f"{np.std(v, ddof=1):.3f}" if len(v) > 1 else "–", f"{min(v):.3f}", f"{max(v):.3f}"])
-                ax.bar(j * 4 + i, mean, yerr=half, color=("tab:green", "tab:red", "tab:blue")[i], capsize=3,
-                       label=name if j == 0 else None)
+                ax.bar(j * 4 + i, mean, yerr=half, color=controller_color(name), capsize=3, label=name if j == 0 else None)
             if shape == "lowpass":
                 one = {SIGMA: single["fsmrac_challenge_step"], "mrac": single["mrac_challenge_step"], "mfc": single["mfc_challenge_step"]}
                 source = "shipped seed-1 runs"
@@ -1041,7 +1042,7 @@ class Reproduction:
         ax.set_xticks([1 + 4 * j for j in range(3)], SHAPES)
         ax.set_ylabel("RMS roll-angle error (deg)")
         ax.set_title(f"challenging case, step: mean ± 95 % interval over {len(self.seeds)} seeds", fontsize=10)
-        ax.legend(fontsize=8)
+        legend_outside(ax)
         ax.grid(alpha=0.3, axis="y")
         _save(fig, self._img("monte_carlo.png"))
         plt.close(fig)
