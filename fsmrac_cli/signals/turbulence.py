@@ -113,6 +113,12 @@ class DrydenRollConfig(ComponentConfig):
     grid: float = Field(1.0e-3, gt=0, description="table step, plant time units")
     seed: int = Field(1, ge=0)
 
+    table_fields = ("grid",)
+
+    def table_samples(self, duration: float) -> float:
+        """Samples of :func:`gust_roll_rate_table` (for the memory estimate before a run)."""
+        return duration / self.grid + 2
+
     @model_validator(mode="after")
     def _grid_resolves_filter(self):
         time_constant = filter_time_constant(self)
