@@ -704,7 +704,7 @@ def fourier(
 def reproduce(
     out: Annotated[Optional[Path], typer.Option("--out", metavar="DIR", help="Report directory (default results/reproduction, "
                                                 "with --quick results/reproduction-quick).")] = None,
-    quick: Annotated[bool, typer.Option("--quick", help="Reduced grids, no Monte Carlo (CI: under a minute).")] = False,
+    quick: Annotated[bool, typer.Option("--quick", help="Reduced grids, 2 seeds, 25 s seeded runs (CI: under a minute).")] = False,
     workers: Annotated[Optional[int], typer.Option("--workers", min=1, metavar="N", help="Worker processes (default: all cores).")] = None,
     no_progress: NoProgress = False,
 ) -> None:
