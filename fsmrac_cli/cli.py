@@ -645,8 +645,8 @@ def rejection(
             for empty in (directory / "runs", directory):
                 with contextlib.suppress(OSError):
                     empty.rmdir()
-        _fail(f"{file}: rejection: every one of the {len(rows)} runs failed, no table or figure written "
-              f"(first: {failed[0].get('message', '')[:160]}). Fix: check the scenario with 'fsmrac run {file}'.", 1)
+        _fail(f"{file}: rejection: every one of the {len(rows)} runs failed, no table or figure written. "
+              f"Fix: check the scenario with 'fsmrac run {file}'.", 1)
     table = write_table(rows, directory / "rejection.csv")
     figure = plot_rejection(rows, scenario, directory / "fig_4_11.png",
                             f"disturbance rejection, {scenario.name} ({scenario.controller.kind})")

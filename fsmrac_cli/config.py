@@ -357,6 +357,9 @@ def parse_yaml(text: str, where: str) -> Any:
         if character is not None and getattr(exc, "position", None) is not None:
             code = character if isinstance(character, int) else ord(character[:1] or "\0")
             problem = f"character {code:#x} is not allowed in YAML"
+        if "nesting depth" in problem and mark is not None:  # libyaml's own limit, reached while scanning
+            raise ConfigError(f"{where}: line {mark.line + 1}: nested deeper than {MAX_DEPTH} levels. "
+                              "Fix: flatten the structure; scenario files nest 3 levels.") from None
         if "tag" in problem and "constructor" in problem:
             problem += "; tags (!!python/..., !custom) are not accepted"
         raise ConfigError(
@@ -554,6 +557,8 @@ def _fix(error: dict, model: Optional[type], field: str) -> str:
     if kind in bounds:
         limit = next(iter(ctx.values()))
         return f"use a value {bounds[kind]} {limit:g}" if isinstance(limit, (int, float)) else f"use a value {bounds[kind]} {limit}"
+    if kind == "int_range":
+        return "use a whole number below 2**63 (9.2e18)"
     if kind.startswith("float") or kind.startswith("int"):
         return "use a number" if kind.startswith("float") else "use a whole number"
     if kind in ("too_short", "too_long", "tuple_type", "list_type"):
@@ -600,7 +605,8 @@ def _messages(errors: list, source: Path, prefix: tuple, model: Optional[type]) 
                 out.append(f"{source}: {text.strip()}. Fix: {fix.strip()}.")
                 continue
         value = error.get("input")
-        got = "" if error["type"] == "missing" else f", got {short(value)}"
+        shown = str(value).lower() if isinstance(value, bool) else short(value)
+        got = "" if error["type"] == "missing" else f", got {shown}"
         out.append(f"{source}: {field}: {message[0].lower() + message[1:]}{got}. Fix: {_fix(error, owner, field)}.")
     return out
 

@@ -31,11 +31,11 @@ def _number_problem(value: Any, annotation: Any):
         return _number_problem(value, args[0])
     if annotation in (float, int):
         if isinstance(value, bool):
-            return f"{str(value).lower()} is not a number"
+            return "not true or false"
         if isinstance(value, (str, bytes)):
-            return "text is not a number (write it without quotes)"
+            return "not text"
         if annotation is int and isinstance(value, (int, float)) and math.isfinite(value) and abs(value) >= INT_LIMIT:
-            return "a whole number must lie within ±2**63"
+            return "a whole number within ±2**63"
         return None
     if annotation is type(None):
         return None if value is None else _OTHER
@@ -67,7 +67,9 @@ class Section(BaseModel):
         field = cls.model_fields.get(info.field_name)
         problem = _number_problem(value, field.annotation) if field is not None else None
         if isinstance(problem, str):
-            raise PydanticCustomError("number_strict", "input should be a number: {problem}", {"problem": problem})
+            if problem.startswith("a whole"):
+                raise PydanticCustomError("int_range", "input should be {problem}", {"problem": problem})
+            raise PydanticCustomError("number_strict", "input should be a number, {problem}", {"problem": problem})
         return value
 
 

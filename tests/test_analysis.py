@@ -63,10 +63,10 @@ def test_fitted_amplitude_is_exact_on_a_sine():
 def test_mfc_rejection_matches_its_analytic_magnitude(tmp_path):
     scenario = load_scenario(CONFIGS / "mfc_challenge_step.yaml")
     rows = run_rejection(scenario, tmp_path, workers=2, frequencies=(0.3, 2.0, 12.0), amplitudes=(1.0,))
-    for row in rows:
-        assert row["status"] == "ok"
-        assert abs(row["difference_db"]) < 0.5
-        assert abs(row["difference_db"]) < 0.01  # measured: below 0.002 dB
+    assert [row["status"] for row in rows] == ["ok"] * 3
+    # analytic (2.38): -24.0707, -9.7010, -42.0735 dB; measured differences 5e-5, 5e-4, -2e-5 dB
+    assert [row["mfc_analytic_db"] for row in rows] == pytest.approx([-24.0707, -9.7010, -42.0735], abs=1e-4)
+    assert [row["ratio_db"] for row in rows] == pytest.approx([-24.0707, -9.7005, -42.0735], abs=2e-4)
 
 
 def test_fsmrac_rejection_is_amplitude_independent(tmp_path):

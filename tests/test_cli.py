@@ -114,11 +114,15 @@ def test_compare(tmp_path):
 
 
 def test_help_lists_commands():
+    import re
+
     result = invoke("--help")
     assert result.exit_code == 0
-    for command in ("run", "validate", "design", "compare", "sweep", "batch", "analyze", "rejection", "fourier",
-                    "reproduce"):
-        assert command in result.stdout
+    listing = result.stdout.split("Commands:", 1)[1]
+    commands = re.findall(r"^  ([a-z]+)  +\S", listing, flags=re.M)  # the first word of each command line
+    assert set(commands) >= {"run", "validate", "design", "compare", "sweep", "batch", "analyze", "rejection",
+                             "fourier", "reproduce"}
+    assert len(commands) == len(set(commands))
     version = invoke("--version")
     assert version.exit_code == 0 and version.stdout.strip() == "fsmrac 0.1.0"
 

@@ -2,6 +2,7 @@
 
 import re
 
+import pytest
 from typer.testing import CliRunner
 
 from fsmrac_cli.cli import app
@@ -26,4 +27,6 @@ def test_quick_reproduction_covers_every_experiment(tmp_path):
     for image in re.findall(r"!\[[^\]]*\]\(([^)]+)\)", report):
         assert (tmp_path / image).exists(), image
     # the leakage question is settled by measurement
-    assert "diverges at 1.28 s (step)" in report
+    # the number, not the sentence: the as-printed law diverges at 1.2783 s (configs/ci/fsmrac_as_written_diverges.yaml)
+    step, sine = map(float, re.search(r"diverges at ([\d.]+) s \(step\) and ([\d.]+) s \(sine\)", report).groups())
+    assert step == pytest.approx(1.2783, abs=0.006) and 0.0 < sine < 50.0
