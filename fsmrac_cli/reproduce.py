@@ -19,7 +19,7 @@ from typing import Callable, Optional
 import numpy as np
 
 from .config import load_scenario
-from .plotting import DEG, _pyplot, _save, _thin, compare_runs, controller_color, legend_outside, math_label
+from .plotting import DEG, _pyplot, _save, _thin, compare_runs, controller_color, legend_outside, math_label, plain_log_ticks
 from .storage import check_writable, read_result
 
 HOLDS, FAILS, UNSURE = "holds", "does not hold", "cannot tell"
@@ -248,6 +248,24 @@ def _reference_step(path: Path, scenario) -> dict:
     return {"overshoot": overshoot, "rise_time": rise, "settling_time_2pc": settle, "final": float(step[-1])}
 
 
+def _words(key: str, name: str) -> str:
+    """The controller label (its report colour) of a sweep's controller key, e.g.
+    ``fsmrac(leakage=sigma)`` -> ``FS-MRAC (σ leakage)``; ``name`` if it cannot tell."""
+    from .config import COMPONENTS
+
+    import re as _re
+
+    match = _re.fullmatch(r"(\w+)(?:\((.*)\))?", key)
+    registry = COMPONENTS["controller"][0]
+    if not match or match.group(1) not in registry:
+        return name
+    values = dict(part.split("=", 1) for part in (match.group(2) or "").split(",") if "=" in part)
+    try:
+        return registry.get(match.group(1)).config_model(**values).label()
+    except ValueError:
+        return name
+
+
 def _signal_plot(runs: list[tuple[str, dict]], name: str, path: Path, title: str, ylabel: str) -> Path:
     plt = _pyplot()
     fig, ax = plt.subplots(figsize=(9, 3.8), layout="constrained")
@@ -402,7 +420,7 @@ class Reproduction:
         from .signals.disturbances import FilteredGustConfig, gust_table
 
         plt = _pyplot()
-        fig, axes = plt.subplots(3, 2, figsize=(12, 8.5), layout="constrained")
+        fig, axes = plt.subplots(3, 2, figsize=(12, 8.5), layout="constrained", sharex="col")
         table = [["gust shape", "max / min, seed 1 (deg)", "spectrum peak (rad/s)", "power-per-decade peak (rad/s)",
                   "zero-crossing frequency (rad/s)", "50 s periodogram peak in 0.5-2 rad/s", "RMS (deg)"]]
         self.gust_rms = {}
@@ -434,11 +452,17 @@ class Reproduction:
             ax.grid(alpha=0.3)
             ax.set_title("seed 1, 50 s; dashed: thesis's peaks near +10 / -15 deg" if i == 0 else "", fontsize=9)
             ax = axes[i, 1]
-            ax.loglog(w, psd / psd.max(), lw=0.9, color="tab:blue", label="power spectrum")
-            ax.loglog(w, w * psd / np.max(w * psd), lw=0.9, color="tab:orange", ls="--", label="power per decade")
+            shown = w <= 30.0  # what the axes show; below 1e-5 of the peak is cut too
+            floor = lambda y: np.where(y >= 1e-5, y, np.nan)  # noqa: E731
+            ax.loglog(w[shown], floor(psd / psd.max())[shown], lw=0.9, color="tab:blue", label="power spectrum")
+            ax.loglog(w[shown], floor(w * psd / np.max(w * psd))[shown], lw=0.9, color="tab:orange", ls="--",
+                      label="power per decade")
             ax.axvline(1.0, color="gray", ls="--", lw=0.8)
             ax.set_xlim(0.01, 30)
             ax.set_ylim(1e-5, 2)
+            ax.set_ylabel("power / its peak (1)")
+            plain_log_ticks(ax.xaxis)
+            plain_log_ticks(ax.yaxis)
             ax.grid(alpha=0.3, which="both")
             if i == 0:
                 ax.set_title("Welch estimate of a 20000 s draw; dashed: thesis's 'peak frequencies around 1 rad/s'",
@@ -937,7 +961,7 @@ class Reproduction:
         study = _by(self.study, "disturbance.shape", "disturbance.corner", "controller")
         seeds = sorted({k[-1] for k in study})
         centres = sorted({k[1] for k in study})
-        controllers = tuple((key, name, controller_color(name)) for key, name in ((SIGMA, "FS-MRAC"), ("mrac", "MRAC"), ("mfc", "MFC")))
+        controllers = tuple((key, name, controller_color(_words(key, name))) for key, name in ((SIGMA, "FS-MRAC"), ("mrac", "MRAC"), ("mfc", "MFC")))
         plt = _pyplot()
         fig, axes = plt.subplots(1, 3, figsize=(14, 4.2), layout="constrained", sharey=True)
         table = [["gust shape", "centre (rad/s)", *[f"{name} RMS (deg)" for _, name, _ in controllers], "FS-MRAC - MFC (deg)"]]
@@ -971,6 +995,7 @@ class Reproduction:
                                                  (f" ({means[k][2][i]} diverged)" if means[k][2][i] else "")
                                                  for k, _, _ in controllers], f"{d[i]:+.3g}"])
             ax.set_xscale("log")
+            plain_log_ticks(ax.xaxis)
             ax.set_xlabel(f"{shape} gust centre frequency (rad/s)")
             ax.set_title(f"{shape}: mean ± 95 % interval, {len(seeds)} seeds", fontsize=9)
             ax.grid(alpha=0.3, which="both")
@@ -1012,7 +1037,8 @@ class Reproduction:
                 means[key] = mean
                 table.append([shape, name, str(len(rs)), str(len(rs) - len(v)), f"{mean:.3f}", f"± {half:.3f}",
                               f"{np.std(v, ddof=1):.3f}" if len(v) > 1 else "–", f"{min(v):.3f}", f"{max(v):.3f}"])
-                ax.bar(j * 4 + i, mean, yerr=half, color=controller_color(name), capsize=3, label=name if j == 0 else None)
+                ax.bar(j * 4 + i, mean, yerr=half, color=controller_color(_words(key, name)), capsize=3,
+                       label=name if j == 0 else None)
             if shape == "lowpass":
                 one = {SIGMA: single["fsmrac_challenge_step"], "mrac": single["mrac_challenge_step"], "mfc": single["mfc_challenge_step"]}
                 source = "shipped seed-1 runs"
@@ -1040,6 +1066,7 @@ class Reproduction:
                           "mean ranking " + " < ".join(names[k] for k in rank_mean),
                           f"FS/MFC {r1:.2f} ({rank:.0f}th percentile)", f"seeds' quartiles {q1:.2f}-{q3:.2f}", *parts, _verdict_cell(verdicts[-1][1])])
         ax.set_xticks([1 + 4 * j for j in range(3)], SHAPES)
+        ax.set_xlabel("gust shape")
         ax.set_ylabel("RMS roll-angle error (deg)")
         ax.set_title(f"challenging case, step: mean ± 95 % interval over {len(self.seeds)} seeds", fontsize=10)
         legend_outside(ax)

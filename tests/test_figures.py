@@ -18,7 +18,9 @@ from fsmrac_cli.sweep.spec import Axis
 from conftest import make
 
 FS = "FS-MRAC (σ leakage)"
-UNITS = re.compile(r"\((deg|rad|rad/s|ms|s|dB|dB re 1 s²|rad per unit of β)\)")
+UNITS = re.compile(r"\((1|deg|rad|rad/s|ms|s|dB|dB re 1 s²|rad per unit of β)\)")
+#: axis labels of categories or dimensionless ratios, in the figures that have them
+UNITLESS = ("controller", "gust shape", "reference roll angle per unit command", "disturbance severity")
 
 
 def _outside_math(text: str) -> str:

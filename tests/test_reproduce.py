@@ -17,8 +17,14 @@ VERDICT = r"\*\*(holds|does not hold|cannot tell|depends on [^*]+)\*\* —"
 
 
 def test_quick_reproduction_covers_every_experiment(tmp_path):
-    result = runner.invoke(app, ["reproduce", "--quick", "--out", str(tmp_path), "--no-progress"])
+    from fsmrac_cli.plotting import recording
+    from test_figures import UNITLESS, look
+
+    with recording() as figures:
+        result = runner.invoke(app, ["reproduce", "--quick", "--out", str(tmp_path), "--no-progress"])
     assert result.exit_code == 0, result.output
+    for _, figure in figures:  # the look test over every figure of the report
+        look(figure, unitless=UNITLESS)
     report = (tmp_path / "REPRODUCTION.md").read_text()
     headings = re.findall(r"^## Figure ([\d., ]+):", report, flags=re.M)
     covered = {f.strip() for h in headings for f in h.split(",")}

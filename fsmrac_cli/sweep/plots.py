@@ -141,7 +141,10 @@ def _metric_vs_axis(rows, axis, others, out_dir, metric, scenario) -> Path:
         plain_log_ticks(ax.xaxis, values, factor)
     else:
         ax.set_xticks(sorted(set(values)), [f"{v * factor:g}" for v in sorted(set(values))])
-    if len(set(values)) > 6:  # many values: slanted labels do not run into each other
+    ticks = sorted(set(values))
+    scaled = np.log10(ticks) if ax.get_xscale() == "log" else np.asarray(ticks)
+    gaps = np.diff(scaled) / ((scaled[-1] - scaled[0]) or 1.0)
+    if len(ticks) > 6 or (gaps.size and gaps.min() < 0.12):  # close values: slanted labels stay apart
         ax.tick_params(axis="x", labelrotation=45, labelsize=8)
     data_lines = [line for line in ax.get_lines() if line.get_marker() != "x"]
     ys = np.concatenate([np.asarray(line.get_ydata(), dtype=float) for line in data_lines]) if data_lines else np.array([])
