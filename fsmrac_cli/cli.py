@@ -82,6 +82,23 @@ def _guard(label: str, created: Optional[Path] = None):
               "but cannot be run; check its extreme values (and please report it).")
 
 
+def _sweep_footprint_text(spec) -> str:
+    """What a sweep will hold (the largest run) and write (all runs), before it starts."""
+    from .config import _build_law, footprint, size_text
+
+    laws: dict = {}
+    largest, written = 0.0, 0.0
+    for run in spec.runs:
+        s = run.scenario
+        key = (s.controller, s.actuator, s.reference, s.sample_time, s.plant_step)
+        if key not in laws:
+            laws[key] = _build_law(s)
+        f = footprint(s, laws[key])
+        largest, written = max(largest, f["memory_bytes"]), written + f["file_bytes"]
+    return (f"{len(spec.runs)} runs; the largest keeps about {size_text(largest)} in memory; all together write "
+            f"about {size_text(written)} to {spec.out / 'runs'}")
+
+
 def _footprint_text(scenario, file: Optional[Path] = None) -> str:
     from .config import footprint, size_text
 
@@ -204,7 +221,7 @@ def validate(
         try:
             if is_sweep_file(_read_yaml(path, path)):
                 spec = load_sweep(path, overrides=set_)
-                typer.echo(f"ok: {path} (sweep {spec.name}: {len(spec.runs)} runs into {spec.out})")
+                typer.echo(f"ok: {path} (sweep {spec.name}: {_sweep_footprint_text(spec)})")
                 continue
             scenario = load_scenario(path, set_ or [])
         except ConfigError as exc:
@@ -330,6 +347,8 @@ def sweep(
         spec = load_sweep(file, grid, seeds, set_, out, max_runs=max_runs)
     except ConfigError as exc:
         _fail(str(exc))
+    if not json_:
+        typer.echo(f"sweep {spec.name}: {_sweep_footprint_text(spec)}", err=True)
     counter = _Counter(f"sweep {spec.name}", not no_progress and not json_)
     try:
         outcome = run_sweep(spec, workers=workers, scheduler=scheduler, progress=counter, plots=not no_plots)

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import codecs
 import copy
+import functools
 import errno
 import math
 import os
@@ -663,13 +664,19 @@ def validate_scenario(data: dict, source: Path) -> Scenario:
 # checks before a run: design, cross-section relations, resources
 # ---------------------------------------------------------------------------
 def _build_law(scenario: Scenario):
-    """The controller law of ``scenario`` (design only: nothing tabulated, nothing drawn)."""
+    """The controller law of ``scenario`` (design only: nothing tabulated, nothing drawn).
+    Cached on what it depends on: a sweep over seeds designs each controller once."""
+    return _design(scenario.controller, scenario.actuator, scenario.reference, scenario.sample_time,
+                   scenario.plant_step)
+
+
+@functools.lru_cache(maxsize=256)
+def _design(controller, actuator_config, reference, sample_time: float, plant_step: float):
     from .controllers import DesignContext
 
-    actuator = ACTUATORS.get(scenario.actuator.kind).build(scenario.actuator)
-    context = DesignContext(actuator, scenario.reference.omega, scenario.reference.zeta,
-                            scenario.sample_time, scenario.plant_step)
-    return CONTROLLERS.get(scenario.controller.kind).build(scenario.controller, context)
+    actuator = ACTUATORS.get(actuator_config.kind).build(actuator_config)
+    context = DesignContext(actuator, reference.omega, reference.zeta, sample_time, plant_step)
+    return CONTROLLERS.get(controller.kind).build(controller, context)
 
 
 def _finite(value) -> bool:

@@ -80,8 +80,8 @@ def test_validate_checks_sweep_files_and_takes_set(tmp_path):
     result = invoke("validate", CONFIGS / "sweeps" / "monte_carlo.yaml", CONFIGS / "challenge.yaml",
                     "--set", "duration=2")
     assert result.exit_code == 0, result.output
-    assert f"ok: {CONFIGS / 'sweeps' / 'monte_carlo.yaml'} (sweep monte_carlo: 96 runs into results/sweeps/monte_carlo)" \
-        in result.stdout
+    assert (f"ok: {CONFIGS / 'sweeps' / 'monte_carlo.yaml'} (sweep monte_carlo: 96 runs; the largest keeps about "
+            "175 kB in memory; all together write about 3.34 MB to results/sweeps/monte_carlo/runs)") in result.stdout
     assert (f"ok: {CONFIGS / 'challenge.yaml'} (challenge, fsmrac; 20000 plant steps; keeps 2001 rows x 34 columns "
             "(about 664 kB in memory) and writes about 544 kB)") in result.stdout
     bad = tmp_path / "bad_sweep.yaml"
