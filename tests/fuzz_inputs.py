@@ -459,7 +459,7 @@ def problems_of(case: Case, command: str, code: int, stdout: str, stderr: str, b
     if code != 2:
         out.append(f"exit code {code}")
     if code == 2:
-        if not stderr.startswith("error: "):
+        if not any(line.startswith("error: ") for line in stderr.splitlines()):
             out.append("no 'error:' message")
         named = case.main
         if case.main and named and not case.field.startswith("--") and named not in stderr:

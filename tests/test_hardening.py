@@ -72,7 +72,8 @@ def test_an_unreachable_scheduler_writes_nothing(tmp_path, monkeypatch):
     result = invoke("sweep", CONFIGS / "challenge.yaml", *SHORT, "--scheduler", f"tcp://127.0.0.1:{port}",
                     "--out", tmp_path / "out")
     assert result.exit_code == 2
-    assert result.stderr.startswith(f"error: --scheduler tcp://127.0.0.1:{port}: cannot connect to a Dask scheduler")
+    assert result.stderr.splitlines()[-1].startswith(
+        f"error: --scheduler tcp://127.0.0.1:{port}: cannot connect to a Dask scheduler there")
     assert not (tmp_path / "out").exists()
 
 
