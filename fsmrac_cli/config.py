@@ -301,8 +301,9 @@ def _check_expansion(root, where: str) -> None:
             height[key] = 1 + max((height[id(k)] for k in kids), default=0)
             if size[key] > MAX_VALUES:
                 raise ConfigError(
-                    f"{where}: line {node.start_mark.line + 1}: aliases expand to more than {MAX_VALUES} values "
-                    "(a YAML alias bomb?). Fix: write the values out; scenario files need no aliases.")
+                    f"{where}: line {node.start_mark.line + 1}: more than {MAX_VALUES} values once aliases are "
+                    "expanded (a YAML alias bomb, or a huge list). Fix: a scenario has a few dozen values; remove "
+                    "the aliases or the long list.")
             if height[key] > MAX_DEPTH:
                 raise ConfigError(
                     f"{where}: line {node.start_mark.line + 1}: nested deeper than {MAX_DEPTH} levels "

@@ -276,7 +276,7 @@ def test_nesting_aliases_and_extends_chains_are_bounded(tmp_path):
     laughs = ['a0: &a0 ["lol", "lol", "lol", "lol", "lol", "lol", "lol", "lol", "lol"]'] + [
         f"a{i}: &a{i} [" + ", ".join([f"*a{i - 1}"] * 9) + "]" for i in range(1, 9)]
     bomb = _error(tmp_path, "name: x\ncontroller: {kind: mfc}\n" + "\n".join(laughs) + "\ndescription: *a8\n")
-    assert "aliases expand to more than 100000 values (a YAML alias bomb?)" in bomb
+    assert "line 8: more than 100000 values once aliases are expanded (a YAML alias bomb, or a huge list)" in bomb
     for i in range(40):
         (tmp_path / f"c{i}.yaml").write_text(f"extends: c{i + 1}.yaml\n")
     (tmp_path / "c40.yaml").write_text("name: end\ncontroller: {kind: mfc}\n")
