@@ -95,7 +95,7 @@ def _sweep_footprint_text(spec) -> str:
             laws[key] = _build_law(s)
         f = footprint(s, laws[key])
         largest, written = max(largest, f["memory_bytes"]), written + f["file_bytes"]
-    return (f"{len(spec.runs)} runs; the largest keeps about {size_text(largest)} in memory; all together write "
+    return (f"{plural(len(spec.runs), 'run')}; the largest keeps about {size_text(largest)} in memory; all together write "
             f"about {size_text(written)} to {spec.out / 'runs'}")
 
 
@@ -390,7 +390,7 @@ def sweep(
                              _number(sum(ok) / len(ok)) if ok else "n/a", _number(max(ok)) if ok else "n/a"])
             _metrics_table(f"sweep {spec.name} (per point, over seeds)",
                            [*axis_keys, "runs", "ok", "diverged/failed", "mean rms_error_deg", "max rms_error_deg"], body)
-        typer.echo(f"{len(outcome.rows)} runs: {outcome.ran} run now, {outcome.skipped} already complete; "
+        typer.echo(f"{plural(len(outcome.rows), 'run')}: {outcome.ran} run now, {outcome.skipped} already complete; "
                    f"{outcome.count('ok')} ok, {outcome.count('diverged')} diverged, {failed} failed")
         tables = [p for p in outcome.files if p.suffix != ".png"]
         pngs = len(outcome.files) - len(tables)
@@ -686,7 +686,7 @@ def rejection(
     _metrics_table(f"rejection: {scenario.name} ({scenario.controller.kind})", header, body)
     typer.echo(f"wrote {table} and {figure}")
     if failed:
-        typer.echo(f"{len(failed)} of {len(rows)} runs failed (status failed in the table)", err=True)
+        typer.echo(f"{len(failed)} of {plural(len(rows), 'run')} failed (status failed in the table)", err=True)
     raise typer.Exit(1 if failed else 0)
 
 
