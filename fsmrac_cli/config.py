@@ -51,12 +51,18 @@ class OutputConfig(Section):
     dir: Optional[str] = None
     plots: bool = True
     decimate: int = Field(10, ge=1, description="store every k-th plant step; metrics use every step")
+    traces: Literal["all", "none"] = Field("all", description="none: store metrics and status only")
 
 
 class SimulationConfig(Section):
-    """Divergence detection: the run stops when |roll angle| exceeds the bound or is not finite."""
+    """Divergence detection, after every plant step: the run stops (status ``diverged``) when a
+    state or the weights leave these bounds or are not finite. The defaults are far outside
+    every shipped scenario that stays ok (they reach 7.5 deg, 5 deg/s, 21 deg, |W| 53)."""
 
     max_roll_angle_deg: float = Field(180.0, gt=0)
+    max_roll_rate_deg_s: float = Field(1000.0, gt=0)
+    max_aileron_deg: float = Field(90.0, gt=0, description="actuated aileron; beyond any real surface")
+    max_weight_norm: float = Field(1.0e4, gt=0, description="|W| of an adaptive law")
 
 
 class Bound(Section):

@@ -1,29 +1,147 @@
-"""Shared design of the two adaptive controllers (chapters 3 and 4)."""
+"""The adaptive law of chapters 3 and 4: nominal law (3.19), reference model (3.5),
+``P`` (3.9), ``uad = W' beta`` with a basis made of parts (:mod:`.bases`) and an
+update rule (:mod:`.updates`)::
+
+    controller: {kind: adaptive, basis: [state, {kind: fourier, N: 10, T: 200}],
+                 gamma: 0.2, R: [1000, 0.01], update: {kind: sigma, sigma: 100, leakage: sigma}}
+
+``kind: mrac`` (basis ``[state]``, chapter 3) and ``kind: fsmrac`` (basis
+``[fourier]``, chapter 4) are presets of it (:mod:`.mrac`, :mod:`.fsmrac`).
+"""
 
 from __future__ import annotations
 
-from typing import Literal
+from typing import Any, Literal
 
 import numpy as np
-from pydantic import Field
+from pydantic import Field, field_validator
 
 from ..design.lyapunov import lyapunov_p
 from ..design.models import B_RIGID, adaptive_reference_model, with_angle_integral, zoh_discretise
 from ..schema import ComponentConfig
-from .base import ControllerLaw, DesignContext, leakage_coefficients, matrix_report
+from ..simulation.blocks import Bound
+from .bases import BASES
+from .base import CONTROLLERS, ControllerLaw, DesignContext, LinearNominal, ReferenceModel, matrix_report
+from .updates import UPDATES, SigmaConfig
+
+
+def _component(registry, value, where: str):
+    """A nested ``kind`` section (or a bare kind name) validated by its registry."""
+    if isinstance(value, ComponentConfig):
+        return value
+    if isinstance(value, str):
+        value = {"kind": value}
+    if not isinstance(value, dict):
+        raise ValueError(f"{where}: expected a kind name or a section with a kind, got {value!r}; "
+                         f"fix: use one of {', '.join(registry.names())}")
+    if value.get("kind") not in registry:
+        raise ValueError(f"{where}: {registry.unknown_message(value.get('kind'))}; fix: use one of the known kinds")
+    from pydantic import ValidationError
+
+    try:
+        return registry.get(value["kind"]).config_model.model_validate(value)
+    except ValidationError as exc:
+        first = exc.errors()[0]
+        field = ".".join(str(p) for p in first["loc"])
+        raise ValueError(f"{where}.{field}: {first['msg']}, got {first.get('input')!r}; "
+                         "fix: see README, Scenario files") from None
 
 
 class AdaptiveConfig(ComponentConfig):
-    """Fields common to MRAC and FS-MRAC."""
+    """``controller: {kind: adaptive, basis: [...], gamma, R, update: {...}}``."""
 
+    kind: Literal["adaptive"] = "adaptive"
+    basis: tuple[Any, ...] = ("state",)
     gamma: float = Field(ge=0, description="learning rate, Gamma = gamma I")
-    sigma: float = Field(0.0, ge=0, description="sigma-modification (4.29)")
-    leakage: Literal["gamma_sigma", "sigma"] = "gamma_sigma"
     R: tuple[float, float] = (1000.0, 0.01)
+    update: Any = SigmaConfig()
+
+    @field_validator("basis", mode="before")
+    @classmethod
+    def _parts(cls, value):
+        if isinstance(value, (str, dict)):
+            value = [value]
+        if not value:
+            raise ValueError("basis: empty; fix: give at least one part, e.g. basis: [state]")
+        return tuple(_component(BASES, part, f"basis[{i}]") for i, part in enumerate(value))
+
+    @field_validator("update", mode="before")
+    @classmethod
+    def _update(cls, value):
+        return _component(UPDATES, value, "update")
+
+    def general(self) -> "AdaptiveConfig":
+        return self
 
 
-def adaptive_law(config: AdaptiveConfig, context: DesignContext, basis: int, labels, **extra) -> ControllerLaw:
-    """Nominal law (3.19), reference model (3.5), ``P`` (3.9) and the update (4.29)."""
+class AdaptiveLaw(ControllerLaw):
+    """``uad = W' beta``; weights ``W`` and basis ``beta`` are per-run vector states."""
+
+    adaptive = True
+
+    def __init__(self, kind, reference, nominal, parts, update, pb, gamma, r_diag, report) -> None:
+        super().__init__(kind, reference, nominal, report)
+        self.basis_parts = list(parts)
+        offset = 0
+        for part in self.basis_parts:
+            part.offset = offset
+            offset += part.size
+        self.update = update
+        self.pb = np.asarray(pb, dtype=float)
+        self.gamma = float(gamma)
+        self.r_diag = tuple(r_diag)
+        self.basis_labels = tuple(label for part in self.basis_parts for label in part.labels)
+
+    # historical attributes (reports, tests)
+    @property
+    def leak_a(self) -> float:
+        return self.update.a
+
+    @property
+    def leak_c(self) -> float:
+        return self.update.c
+
+    @property
+    def k_cmd(self) -> float:
+        return self.nominal.k_cmd
+
+    def linearisation(self):
+        norm2 = [part.norm2_at_zero_state() for part in self.basis_parts]
+        if any(n is None for n in norm2) or sum(norm2) == 0.0:
+            return None
+        sigma = getattr(self.update.config, "sigma", None)
+        if sigma is None:
+            return None
+        return {"basis_norm2": float(sum(norm2)), "gamma": self.gamma, "R": self.r_diag,
+                "rates": {"gamma_sigma": self.gamma * sigma, "sigma": sigma}}
+
+    def params(self):
+        return {"pb0": float(self.pb[0]), "pb1": float(self.pb[1])}
+
+    def states(self):
+        return {**super().states(), "s": 0.0, "wn2": 0.0}
+
+    def vector_states(self):
+        return {"W": np.zeros(self.n_basis), "beta": np.zeros(self.n_basis)}
+
+    def code(self):
+        return {"sample": "{s} = ({p_m} - {z}[0]) * {pb0} + ({phi_m} - {z}[1]) * {pb1}\n{uad} = 0.0"}
+
+    def parts(self):
+        return [self.nominal, *self.basis_parts, self.update]
+
+    def provides(self):
+        return {**super().provides(), "W": "W", "beta": "beta", "s": "s", "wn2": "wn2"}
+
+    def bounds(self):
+        return (Bound("{wn2} <= {lim_w2}", "|W| > simulation.max_weight_norm (or not finite)"),)
+
+    def recorded_vector(self):
+        return ("W", self.basis_labels, "rad", "adaptive weights W (" + ", ".join(self.basis_labels) + ")")
+
+
+def build_adaptive(config: AdaptiveConfig, context: DesignContext, kind: str = "adaptive") -> AdaptiveLaw:
+    """Nominal law (3.19), reference model (3.5), ``P`` (3.9), basis parts and update rule."""
     if min(config.R) <= 0:
         raise ValueError("R must be positive definite")
     reference = adaptive_reference_model(context.reference_omega, context.reference_zeta)
@@ -31,26 +149,19 @@ def adaptive_law(config: AdaptiveConfig, context: DesignContext, basis: int, lab
     pb = (p @ B_RIGID)[:, 0]
     a_aug, b_aug = with_angle_integral(reference.Ar, reference.Br)
     ref_a, ref_b = zoh_discretise(a_aug, b_aug, context.plant_step)
-    leak_a, leak_c = leakage_coefficients(config.gamma, config.sigma, config.leakage, context.sample_time)
+    update = UPDATES.get(config.update.kind).build(config.update, config.gamma, context.sample_time)
+    parts = [BASES.get(part.kind).build(part) for part in config.basis]
     kr = reference.Kr[0]
     report = matrix_report(
         Kr=reference.Kr, Ar=reference.Ar, Br=reference.Br, P=p, PB=pb,
         reference_input_gain=float(kr[1]),
-        leakage_rate=float(config.gamma * config.sigma if config.leakage == "gamma_sigma" else config.sigma),
+        leakage_rate=float(getattr(update, "rate", float("nan"))),
     )
-    return ControllerLaw(
-        kind=config.kind,
-        ref_A=ref_a,
-        ref_B=ref_b[:, 0],
-        k_plant=np.array([kr[0], kr[1], 0.0, 0.0]),
-        k_ref=np.zeros(3),
-        k_int=0.0,
-        k_cmd=float(kr[1]),  # Kr H: the thesis's "0.26 r" in (3.21) is a typo for 0.16
-        basis=basis,
-        basis_labels=tuple(labels),
-        leak_a=leak_a,
-        leak_c=leak_c,
-        pb=pb,
-        report=report,
-        **extra,
-    )
+    # Kr H: the thesis's "0.26 r" in (3.21) is a typo for 0.16
+    nominal = LinearNominal([kr[0], kr[1], 0.0, 0.0], np.zeros(3), 0.0, float(kr[1]))
+    return AdaptiveLaw(kind, ReferenceModel(ref_a, ref_b[:, 0]), nominal, parts, update, pb, config.gamma,
+                       config.R, report)
+
+
+CONTROLLERS.register("adaptive", AdaptiveConfig, build_adaptive,
+                     "adaptive law with a basis of parts and an update rule (chapters 3, 4)")

@@ -1,38 +1,35 @@
-"""What every controller hands the kernel, and the adaptive-law discretisation.
+"""What every controller is: a compiled law block (see :mod:`fsmrac_cli.simulation.blocks`),
+its reference model, its design report and what analyses may ask of it.
 
-Every law has the form (sampled every ``sample_time``, held in between)::
+Every law shipped so far has a linear nominal part (sampled every ``sample_time``,
+held in between)::
 
-    uc = -k_plant . [p_m, phi_m, u, u'] - k_ref . z + k_int * S + k_cmd * r - uad
+    u_nom = -k_plant . [p_m, phi_m, u, u'] - k_ref . z + k_int * S + k_cmd * r
+    uc = u_nom - uad
 
-``z`` is the reference model state with ``∫ phi_r dt`` appended, advanced by
-its exact zero-order-hold discretisation at every plant step with ``r`` held
+``z`` is the reference-model state with ``∫ phi_r dt`` appended, advanced by its
+exact zero-order-hold discretisation at every plant step with ``r`` held
 (identical to advancing it at the sample time, and it gives the reference
-between samples for the metrics); ``S = sum_j phi_m,j * dt`` is the
-controller's integral of the measured roll angle (forward rectangle rule, the
-measurement being known only at samples). ``uad = W' beta``.
-
-Weight updates (4.29) ``W' = -lambda W + gamma beta s`` with ``s = e' P B`` and
-``e = [p_m, phi_m] - [p_r, phi_r]`` are discretised exactly for the linear
-leakage with ``beta s`` held over the sample::
-
-    W+ = a W + c beta s,   a = exp(-lambda dt),   c = gamma (1 - a) / lambda  (c = gamma dt if lambda = 0)
-
-``lambda = gamma sigma`` for ``leakage: gamma_sigma`` (4.29 as written) and
-``lambda = sigma`` for ``leakage: sigma``.
+between samples for the metrics); ``S = sum_j phi_m,j * dt`` is the controller's
+integral of the measured roll angle (forward rectangle rule, the measurement
+being known only at samples). ``uad = W' beta`` for the adaptive laws
+(:mod:`.adaptive`), 0 otherwise.
 """
 
 from __future__ import annotations
 
-import math
-from dataclasses import dataclass, field
-from typing import Any
+from dataclasses import dataclass
+from typing import Any, Optional
 
 import numpy as np
 
 from ..plant import ActuatorModel
 from ..registry import Registry
+from ..simulation.blocks import Block, Signal
+from .updates import leakage_coefficients  # noqa: F401  (historical import place)
 
-BASIS_NONE, BASIS_STATE, BASIS_FOURIER = 0, 1, 2
+#: reference-model state size held by the kernel (MFC: 4 + integral; smaller models are zero-padded)
+REFERENCE_SIZE = 5
 
 
 @dataclass(frozen=True)
@@ -46,41 +43,126 @@ class DesignContext:
     plant_step: float
 
 
-@dataclass(frozen=True)
-class ControllerLaw:
-    """Kernel-ready controller: gains, discretised reference model, adaptive law."""
+class ReferenceModel(Block):
+    """``z+ = A z + B r`` at every plant step (exact ZOH of the continuous model), batch-wide:
+    it depends only on the command and the design, so a batch computes it once."""
 
-    kind: str
-    ref_A: np.ndarray
-    ref_B: np.ndarray
-    k_plant: np.ndarray
-    k_ref: np.ndarray
-    k_int: float
-    k_cmd: float
-    basis: int = BASIS_NONE
+    locals = ("t0", "t1", "t2", "t3", "t4")
+
+    def __init__(self, a: np.ndarray, b: np.ndarray) -> None:
+        n = a.shape[0]
+        self.A = np.zeros((REFERENCE_SIZE, REFERENCE_SIZE))
+        self.A[:n, :n] = a
+        self.B = np.zeros(REFERENCE_SIZE)
+        self.B[:n] = np.asarray(b).reshape(-1)
+
+    def shared_vectors(self):
+        return {"A": self.A.ravel().copy(), "B": self.B.copy()}
+
+    def shared_states(self):
+        return {"z": np.zeros(REFERENCE_SIZE)}
+
+    def code(self):
+        lines = [f"{{t{i}}} = {{B}}[{i}] * {{r}}" for i in range(REFERENCE_SIZE)]
+        lines.append(f"for q in range({REFERENCE_SIZE}):")
+        lines.append("    zq = {z}[q]")
+        lines += [f"    {{t{i}}} += {{A}}[{REFERENCE_SIZE * i} + q] * zq" for i in range(REFERENCE_SIZE)]
+        lines += [f"{{z}}[{i}] = {{t{i}}}" for i in range(REFERENCE_SIZE)]
+        return {"shared_step": "\n".join(lines)}
+
+    def provides(self):
+        return {"z": "z"}
+
+    def signals(self):
+        return (
+            Signal("reference_roll_rate", "rad/s", "reference-model roll rate", "{z}[0]", 6),
+            Signal("reference_roll_angle", "rad", "reference-model roll angle", "{z}[1]", 7),
+        )
+
+
+class LinearNominal(Block):
+    """``u_nom`` above; state ``S`` (``angle_sum``, rad s)."""
+
+    locals = ("u_nom",)
+
+    def __init__(self, k_plant, k_ref, k_int: float, k_cmd: float) -> None:
+        self.k_plant = np.zeros(4)
+        self.k_plant[:] = k_plant
+        self.k_ref = np.zeros(REFERENCE_SIZE)
+        self.k_ref[: len(k_ref)] = k_ref
+        self.k_int, self.k_cmd = float(k_int), float(k_cmd)
+
+    def params(self):
+        out = {f"kp{i}": float(v) for i, v in enumerate(self.k_plant)}
+        out.update({f"kr{i}": float(v) for i, v in enumerate(self.k_ref)})
+        out.update(k_int=self.k_int, k_cmd=self.k_cmd)
+        return out
+
+    def states(self):
+        return {"angle_sum": 0.0}
+
+    def code(self):
+        return {"sample": (
+            "{u_nom} = {k_cmd} * {r} + {k_int} * {angle_sum} - "
+            "({kp0} * {p_m} + {kp1} * {phi_m} + {kp2} * {ail} + {kp3} * {ail_rate})\n"
+            "{u_nom} -= " + " + ".join(f"{{kr{i}}} * {{z}}[{i}]" for i in range(REFERENCE_SIZE)) + "\n"
+            "{angle_sum} += {phi_m} * {dt}"
+        )}
+
+    def provides(self):
+        return {"u_nom": "u_nom"}
+
+
+class ControllerLaw(Block):
+    """A controller: a compiled block that sets ``uc`` (rad) at every sample.
+
+    Subclasses give :meth:`parts` (e.g. a nominal part, basis parts, an update
+    rule) and the code; the base holds ``uc`` and ``uad`` (held between samples,
+    recorded) and the design report. Analyses ask, never compare ``kind``:
+    :attr:`adaptive`, :meth:`linearisation`, :attr:`uses_mfc_design`.
+    """
+
+    def __init__(self, kind: str, reference: ReferenceModel, nominal: Block, report: Optional[dict] = None) -> None:
+        self.kind = kind
+        self.reference = reference
+        self.nominal = nominal
+        self.report: dict[str, Any] = report or {}
+
+    # -- capabilities ---------------------------------------------------------
+    adaptive = False
+    #: the law is the chapter-2 MFC design (its transfer functions apply as they are)
+    uses_mfc_design = False
     basis_labels: tuple[str, ...] = ()
-    leak_a: float = 1.0
-    leak_c: float = 0.0
-    pb: np.ndarray = field(default_factory=lambda: np.zeros(2))
-    omega0: float = 0.0
-    n_harmonics: int = 0
-    report: dict[str, Any] = field(default_factory=dict)
 
     @property
     def n_basis(self) -> int:
         return len(self.basis_labels)
 
-    @property
-    def adaptive(self) -> bool:
-        return self.basis != BASIS_NONE
+    def linearisation(self) -> Optional[dict]:
+        """Data for the linearised adaptive loop (:mod:`fsmrac_cli.analysis.stability`), or None."""
+        return None
 
+    # -- block ----------------------------------------------------------------
+    def states(self):
+        return {"uc": 0.0, "uad": 0.0}
 
-def leakage_coefficients(gamma: float, sigma: float, leakage: str, sample_time: float) -> tuple[float, float]:
-    """``(a, c)`` of the exact update above for ``Gamma = gamma I``."""
-    rate = gamma * sigma if leakage == "gamma_sigma" else sigma
-    a = math.exp(-rate * sample_time)
-    c = gamma * (1.0 - a) / rate if rate > 0.0 else gamma * sample_time
-    return a, c
+    def parts(self):
+        return [self.nominal]
+
+    def sample_end(self):
+        return "{uc} = {u_nom} - {uad}"
+
+    def provides(self):
+        return {"uc": "uc", "uad": "uad"}
+
+    def signals(self):
+        return (
+            Signal("aileron_command", "rad", "commanded aileron uc, held between samples", "{uc}", 8),
+            Signal("adaptive_input", "rad", "adaptive input uad = W' beta (0 without adaptation)", "{uad}", 12),
+        )
+
+    def kernel_block(self) -> "ControllerLaw":
+        return self
 
 
 def matrix_report(**arrays) -> dict[str, Any]:

@@ -1,39 +1,36 @@
-"""Fourier-series MRAC (chapter 4): basis (4.38), update (4.29).
-
-``beta(t) = [1, cos(k w0 t) (k = 1..N), sin(k w0 t) (k = 1..N)]``, ``w0 = 2 pi / T``.
-The kernel generates the harmonics by recurrence from one rotation per sample.
-"""
+"""Fourier-series MRAC (chapter 4): basis (4.38), update (4.29); a preset of
+:mod:`.adaptive` with ``basis: [{kind: fourier, N, T}]``."""
 
 from __future__ import annotations
 
-import math
 from typing import Literal
 
 from pydantic import Field
 
-from .adaptive import AdaptiveConfig, adaptive_law
-from .base import BASIS_FOURIER, CONTROLLERS, ControllerLaw, DesignContext
+from ..schema import ComponentConfig
+from .adaptive import AdaptiveConfig, AdaptiveLaw, build_adaptive
+from .bases import fourier_basis_labels  # noqa: F401  (historical import place)
+from .base import CONTROLLERS, DesignContext
 
 
-def fourier_basis_labels(n: int) -> tuple[str, ...]:
-    return ("1",) + tuple(f"cos{k}" for k in range(1, n + 1)) + tuple(f"sin{k}" for k in range(1, n + 1))
-
-
-class FsmracConfig(AdaptiveConfig):
+class FsmracConfig(ComponentConfig):
     """``controller: {kind: fsmrac, N: 10, T: 200, gamma: 0.2, sigma: 100, leakage: ..., R: [...]}``."""
 
     kind: Literal["fsmrac"] = "fsmrac"
+    gamma: float = Field(0.2, ge=0, description="learning rate, Gamma = gamma I")
+    sigma: float = Field(100.0, ge=0, description="sigma-modification (4.29)")
+    leakage: Literal["gamma_sigma", "sigma"] = "gamma_sigma"
+    R: tuple[float, float] = (1000.0, 0.01)
     N: int = Field(10, ge=1, le=500)
     T: float = Field(200.0, gt=0, description="s, period of the longest harmonic")
-    gamma: float = Field(0.2, ge=0)
-    sigma: float = Field(100.0, ge=0)
+
+    def general(self) -> AdaptiveConfig:
+        return AdaptiveConfig(basis=({"kind": "fourier", "N": self.N, "T": self.T},), gamma=self.gamma, R=self.R,
+                              update={"kind": "sigma", "sigma": self.sigma, "leakage": self.leakage})
 
 
-def build_fsmrac(config: FsmracConfig, context: DesignContext) -> ControllerLaw:
-    return adaptive_law(
-        config, context, BASIS_FOURIER, fourier_basis_labels(config.N),
-        omega0=2.0 * math.pi / config.T, n_harmonics=config.N,
-    )
+def build_fsmrac(config: FsmracConfig, context: DesignContext) -> AdaptiveLaw:
+    return build_adaptive(config.general(), context, "fsmrac")
 
 
 CONTROLLERS.register("fsmrac", FsmracConfig, build_fsmrac, "Fourier-series MRAC with sigma-modification (chapter 4)")

@@ -10,7 +10,7 @@ from pydantic import field_validator
 from ..design.mfc import design_mfc
 from ..design.models import with_angle_integral, zoh_discretise
 from ..schema import ComponentConfig
-from .base import CONTROLLERS, ControllerLaw, DesignContext, matrix_report
+from .base import CONTROLLERS, ControllerLaw, DesignContext, LinearNominal, ReferenceModel, matrix_report
 
 
 class MfcConfig(ComponentConfig):
@@ -27,6 +27,12 @@ class MfcConfig(ComponentConfig):
         return value
 
 
+class MfcLaw(ControllerLaw):
+    """The MFC: only the linear nominal part (no adaptation)."""
+
+    uses_mfc_design = True
+
+
 def build_mfc(config: MfcConfig, context: DesignContext) -> ControllerLaw:
     actuator = context.actuator
     design = design_mfc(actuator.omega, actuator.zeta, context.reference_omega, context.reference_zeta, config.Qz)
@@ -38,16 +44,8 @@ def build_mfc(config: MfcConfig, context: DesignContext) -> ControllerLaw:
         Kr=design.reference.Kr, Ar=design.reference.Ar, Br=design.reference.Br, K=design.K,
         closed_loop_poles_real=np.real(design.closed_loop_poles), closed_loop_poles_imag=np.imag(design.closed_loop_poles),
     )
-    return ControllerLaw(
-        kind="mfc",
-        ref_A=ref_a,
-        ref_B=ref_b[:, 0],
-        k_plant=k[:4].copy(),
-        k_ref=np.concatenate([k[4:8], [k[8]]]),
-        k_int=float(k[8]),
-        k_cmd=0.0,
-        report=report,
-    )
+    nominal = LinearNominal(k[:4], np.concatenate([k[4:8], [k[8]]]), float(k[8]), 0.0)
+    return MfcLaw("mfc", ReferenceModel(ref_a, ref_b[:, 0]), nominal, report)
 
 
 CONTROLLERS.register("mfc", MfcConfig, build_mfc, "LQR model-following control (chapter 2)")

@@ -1,6 +1,20 @@
-"""Simulation family: the compiled kernel and the Python wrapper that feeds it."""
+"""Simulation family: the engine (generated, compiled closed loop), the component contract
+(:mod:`.blocks`) and the Python wrapper that feeds it.
 
-from .result import SIGNALS, SimulationResult
-from .runner import Prepared, prepare, simulate
+Names are loaded lazily so that components can import :mod:`.blocks` without a cycle.
+"""
 
-__all__ = ["SIGNALS", "SimulationResult", "Prepared", "prepare", "simulate"]
+from importlib import import_module
+
+_NAMES = {
+    "SIGNALS": ".result", "SimulationResult": ".result",
+    "Prepared": ".runner", "prepare": ".runner", "simulate": ".runner", "simulate_batch": ".runner",
+}
+
+__all__ = sorted(_NAMES)
+
+
+def __getattr__(name):
+    if name in _NAMES:
+        return getattr(import_module(_NAMES[name], __name__), name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -12,7 +12,8 @@ from typing import Optional
 
 import numpy as np
 
-#: name -> (units, long_name). Order is the kernel's record order.
+#: name -> (units, long_name) of the signals every shipped loop records (the blocks declare
+#: them, :attr:`SimulationResult.signal_info` is what a run actually recorded).
 SIGNALS: dict[str, tuple[str, str]] = {
     "time": ("s", "time"),
     "command": ("rad", "roll-angle command r, as sampled by the controller"),
@@ -45,7 +46,8 @@ class SimulationResult:
     basis_labels
         Names of the basis functions.
     status
-        ``"ok"`` or ``"diverged"``.
+        ``"ok"`` or ``"diverged"`` (a divergence bound of ``simulation:`` was crossed, or a state
+        or weight is not finite; see ``divergence_reason``).
     diverged_at
         Time (s) divergence was detected, else ``None``.
     metrics
@@ -60,9 +62,18 @@ class SimulationResult:
     diverged_at: Optional[float]
     metrics: dict[str, float]
     design: dict = field(default_factory=dict)
-    #: wall time inside the compiled kernel, and of the whole chunk loop (kernel + drawing signals)
+    #: wall time inside the compiled kernel, and of the whole chunk loop (kernel + drawing signals);
+    #: a run in a batch gets its share
     kernel_seconds: float = 0.0
     loop_seconds: float = 0.0
+    #: name -> (units, long_name) of every recorded signal, in record order (declared by the blocks)
+    signal_info: dict = field(default_factory=lambda: dict(SIGNALS))
+    #: (units, long_name) of the weights, if the law records them
+    weights_info: Optional[tuple[str, str]] = None
+    #: which bound stopped a diverged run
+    divergence_reason: str = ""
+    #: hash of the compiled code and component sources that produced the run
+    code_hash: str = ""
 
     @property
     def ok(self) -> bool:

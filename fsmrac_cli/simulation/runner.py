@@ -1,28 +1,33 @@
-"""Python side of the simulation: build components, draw signals, call the kernel.
+"""Python side of the simulation: build components, draw signals, call the engine's kernel.
 
 Signals are generated here from seeded streams, chunk by chunk, in a fixed
 chunk size (so the draws never depend on anything but the scenario), and fed to
-the array-only kernel of :mod:`.kernel`.
+the generated kernel of :mod:`.engine`. :func:`simulate_batch` runs scenarios
+that share their structure in lockstep, in one kernel call per chunk;
+:func:`simulate` is a batch of one through the same compiled code.
 """
 
 from __future__ import annotations
 
+import hashlib
+import json
 import math
 import time
 from dataclasses import dataclass
-from typing import Callable, Optional
+from typing import Callable, Optional, Sequence
 
 import numpy as np
 
 from ..controllers import CONTROLLERS, ControllerLaw, DesignContext
 from ..plant import ACTUATORS, PLANTS, ActuatorModel, PlantModel
 from ..signals import COMMANDS, DISTURBANCES, NOISES, Command, ExternalDisturbance, NoiseModel
-from .result import SIGNALS, SimulationResult
+from . import engine
+from .metrics import ACCUMULATORS, metrics_from
+from .result import SimulationResult
+from .standard import DisturbanceBlock, LimitsBlock, MetricsBlock, SensorBlock
 
 #: Controller samples per kernel call. Fixed: part of what makes traces reproducible.
 CHUNK_SAMPLES = 1 << 16
-#: Reference-model state size the kernel holds in registers (MFC: 4 + integral).
-REFERENCE_SIZE = 5
 
 
 @dataclass(frozen=True)
@@ -36,6 +41,19 @@ class Prepared:
     disturbance: ExternalDisturbance
     noise: NoiseModel
     law: ControllerLaw
+
+    def blocks(self) -> list[tuple[str, object]]:
+        """The run's blocks by role, in loop order."""
+        return [
+            ("plant", self.plant.kernel_block()),
+            ("act", self.actuator.kernel_block()),
+            ("dist", DisturbanceBlock(self.disturbance)),
+            ("sens", SensorBlock(self.noise)),
+            ("ref", self.law.reference),
+            ("ctl", self.law.kernel_block()),
+            ("met", MetricsBlock()),
+            ("lim", LimitsBlock(self.scenario.simulation)),
+        ]
 
 
 def _build(registry, config, *args):
@@ -58,9 +76,67 @@ def prepare(scenario) -> Prepared:
     )
 
 
+def keeps_traces(scenario) -> bool:
+    return getattr(scenario.output, "traces", "all") != "none"
+
+
+@dataclass
+class RunData:
+    """One run's flattened blocks and its values packed for the kernel."""
+
+    prepared: Prepared
+    flat: list
+    compiled: engine.Compiled
+
+    def values(self, kind: str) -> list:
+        lay = self.compiled.layout
+        by_role = {f.role: f for f in self.flat}
+        getter = {"states": "states", "params": "params", "vstates": "vector_states", "sparams": "shared_params",
+                  "sints": "shared_ints", "svectors": "shared_vectors", "sstates": "shared_states",
+                  "tables": "tables", "streams": "streams"}[kind]
+        cache: dict[str, dict] = {}
+        out = []
+        for _, f, name in getattr(lay, kind):
+            block = by_role[f.role].block
+            if f.role not in cache:
+                cache[f.role] = getattr(block, getter)()
+            out.append(cache[f.role][name])
+        return out
+
+
+def run_data(prepared: Prepared) -> RunData:
+    flat = engine.flatten(prepared.blocks())
+    return RunData(prepared, flat, engine.compiled_for(flat))
+
+
+def batch_key(data: RunData) -> str:
+    """Runs with equal keys can share a kernel call: same compiled structure, plant step,
+    sample ratio, step count, record decimation, command and batch-wide values."""
+    s = data.prepared.scenario
+    digest = hashlib.sha256(data.compiled.digest.encode())
+    digest.update(json.dumps([s.plant_step, s.steps_per_sample, s.n_steps, s.output.decimate, keeps_traces(s),
+                              s.command.model_dump(mode="json")], sort_keys=True).encode())
+    for kind in ("sparams", "sints"):
+        digest.update(np.asarray(data.values(kind), dtype=float).tobytes())
+    for kind in ("svectors", "sstates"):
+        for v in data.values(kind):
+            digest.update(np.asarray(v, dtype=float).tobytes() + b"|")
+    for v in data.values("vstates"):
+        digest.update(str(np.asarray(v).size).encode() + b"|")
+    return digest.hexdigest()
+
+
+def _concat(vectors: Sequence[np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
+    offsets = np.zeros(len(vectors) + 1, dtype=np.int64)
+    for i, v in enumerate(vectors):
+        offsets[i + 1] = offsets[i] + np.asarray(v).size
+    flat = np.concatenate([np.asarray(v, dtype=float).ravel() for v in vectors]) if vectors else np.zeros(0)
+    return np.ascontiguousarray(flat, dtype=float), offsets
+
+
 def simulate(scenario, progress: Optional[Callable[[float], None]] = None,
              prepared: Optional[Prepared] = None) -> SimulationResult:
-    """Run one scenario to the end or to divergence.
+    """Run one scenario to the end or to divergence (a batch of one).
 
     Parameters
     ----------
@@ -71,105 +147,190 @@ def simulate(scenario, progress: Optional[Callable[[float], None]] = None,
     prepared
         Reuse components already built by :func:`prepare`.
     """
-    from .kernel import ACC, HELD, RECORD_COLUMNS, run_chunk
+    return simulate_batch([prepared or prepare(scenario)], progress)[0]
 
-    prep = prepared or prepare(scenario)
-    law, dist = prep.law, prep.disturbance
+
+def simulate_batch(prepared: Sequence[Prepared], progress: Optional[Callable[[float], None]] = None,
+                   data: Optional[Sequence[RunData]] = None) -> list[SimulationResult]:
+    """Run scenarios of one structure in lockstep; each result is bit-identical to the run alone.
+
+    Raises ValueError if their :func:`batch_key` differ.
+    """
+    runs = list(data) if data is not None else [run_data(p) for p in prepared]
+    if len({batch_key(r) for r in runs}) > 1:
+        raise ValueError("simulate_batch: the scenarios differ in structure; group them by batch_key first")
+    first = runs[0]
+    comp = first.compiled
+    lay = comp.layout
+    scenario = first.prepared.scenario
     h, m = scenario.plant_step, scenario.steps_per_sample
     dt = m * h
     n_final = scenario.n_steps
-    decimate = scenario.output.decimate
-    rows = n_final // decimate + 1
-    nb = max(law.n_basis, 1)
+    traces = keeps_traces(scenario)
+    decimate = scenario.output.decimate if traces else n_final + 1
+    rows_total = n_final // decimate + 1
+    n_runs = len(runs)
 
-    record = np.zeros((rows, len(RECORD_COLUMNS)))
-    weights = np.zeros((rows, nb))
+    def per_run(kind: str) -> np.ndarray:
+        out = np.zeros((n_runs, len(getattr(lay, kind))))
+        for b, r in enumerate(runs):
+            out[b] = r.values(kind)
+        return out
+
+    X = per_run("states")
+    P = per_run("params")
+    vstates = [r.values("vstates") for r in runs]
+    VSO = _concat(vstates[0])[1]
+    VS = np.zeros((n_runs, int(VSO[-1])))
+    for b, v in enumerate(vstates):
+        VS[b] = _concat(v)[0]
+    SP = np.asarray(first.values("sparams"), dtype=float)
+    SI = np.asarray(first.values("sints"), dtype=np.int64)
+    SV, SVO = _concat(first.values("svectors"))
+    SS, SSO = _concat([np.array(v, dtype=float) for v in first.values("sstates")])
+    tables = [r.values("tables") for r in runs]
+    n_tables = len(lay.tables)
+    width = max([1] + [t.size for ts in tables for t in ts])
+    TAB = np.zeros((n_tables, n_runs, width))
+    TABN = np.zeros((n_tables, n_runs), dtype=np.int64)
+    for b, ts in enumerate(tables):
+        for i, t in enumerate(ts):
+            TAB[i, b, : t.size] = t
+            TABN[i, b] = t.size
+    draws = [r.values("streams") for r in runs]
+    n_streams = len(lay.streams)
+
+    n_cols = len(lay.signals)
+    n_weights = int(VS.shape[1] and _recorded_size(lay, vstates[0]))
+    record = np.zeros((n_runs, rows_total, n_cols))
+    wrecord = np.zeros((n_runs, rows_total, n_weights))
     # Touch the output pages here, not inside the kernel: on this project's VM the
     # first write to freshly mapped memory costs up to ~2 ms per MiB (host page
     # faults), which made the kernel's own timing bimodal. Same total, honest split.
     record.fill(0.0)
-    weights.fill(0.0)
-    x = np.zeros(4)
-    x[:2] = prep.plant.initial_state
-    ref_a, ref_b, k_ref = padded_reference(law)
-    z = np.zeros(REFERENCE_SIZE)
-    held = np.zeros(len(HELD))
-    beta = np.zeros(nb)
-    adaptive = np.zeros(nb + 4 * law.n_harmonics)  # [W | cos | sin | rotation work]
-    W = adaptive[:nb]
-    acc = np.zeros(len(ACC))
-    leak_a, leak_c = (law.leak_a, law.leak_c) if law.adaptive else (1.0, 0.0)
-    table = np.ascontiguousarray(dist.table, dtype=float)
-    draw_noise = prep.noise.stream()
-    max_angle = math.radians(scenario.simulation.max_roll_angle_deg)
+    wrecord.fill(0.0)
+    stop = np.full(n_runs, -1, dtype=np.int64)
+    reason = np.full(n_runs, -1, dtype=np.int64)
+    rows = np.zeros(n_runs, dtype=np.int64)
+    command_source = first.prepared.command
 
     started = time.perf_counter()
     kernel_seconds = 0.0
-    row, n_begin, diverged = 0, 0, -1
+    row, n_begin = 0, 0
     chunk = CHUNK_SAMPLES * m
+    stream = np.zeros((n_streams, n_runs, CHUNK_SAMPLES))
     while n_begin <= n_final:
         n_end = min(n_begin + chunk, n_final + 1)
-        first, last = n_begin // m, (n_end - 1) // m
-        times = np.arange(first, last + 1) * dt
-        command = np.ascontiguousarray(prep.command.sample(times), dtype=float)
-        noise = draw_noise(last - first + 1)
+        first_sample, last_sample = n_begin // m, (n_end - 1) // m
+        count = last_sample - first_sample + 1
+        times = np.arange(first_sample, last_sample + 1) * dt
+        command = np.ascontiguousarray(command_source.sample(times), dtype=float)
+        for b in range(n_runs):
+            if stop[b] < 0:
+                for i, draw in enumerate(draws[b]):
+                    stream[i, b, :count] = draw(count)
         call = time.perf_counter()
-        diverged, row = run_chunk(
-            n_begin, n_end, n_final, h, m, decimate,
-            x, z, held, adaptive, nb, beta,
-            command, noise, first,
-            prep.plant.wing_rock, prep.actuator.omega, prep.actuator.zeta,
-            table, dist.table_step, dist.sine_amplitude, dist.sine_omega, dist.sine_phase,
-            ref_a, ref_b, law.k_plant, k_ref, law.k_int, law.k_cmd,
-            law.basis, leak_a, leak_c, law.pb[0], law.pb[1], law.n_harmonics, law.omega0,
-            prep.noise.integrate_angle, max_angle,
-            record, weights, row, acc,
-        )
+        row = _call(comp, n_begin, n_end, n_final, h, m, decimate, first_sample, row,
+                    X, P, VS, VSO, SP, SI, SV, SVO, SS, SSO, TAB, TABN, command, stream, record, wrecord, stop,
+                    reason, rows)
         kernel_seconds += time.perf_counter() - call
         if progress is not None:
             progress(min(1.0, n_end / (n_final + 1)))
-        if diverged >= 0:
+        if np.all(stop >= 0):
             break
         n_begin = n_end
     loop_seconds = time.perf_counter() - started
 
-    signals = {name: record[:row, i] for i, name in enumerate(RECORD_COLUMNS)}
-    assert tuple(signals) == tuple(SIGNALS)
-    status = "ok" if diverged < 0 else "diverged"
-    return SimulationResult(
-        scenario=scenario,
-        signals=signals,
-        weights=weights[:row, : law.n_basis] if law.adaptive else None,
-        basis_labels=law.basis_labels,
-        status=status,
-        diverged_at=None if diverged < 0 else diverged * h,
-        metrics=_metrics(acc, W, law),
-        design=law.report,
-        kernel_seconds=kernel_seconds,
-        loop_seconds=loop_seconds,
-    )
+    info = lay.signal_info
+    names = list(info)
+    acc_rows = {name: i for i, (_, f, name) in enumerate(lay.states) if f.role == "met"}
+    recorded = lay.recorded
+    results = []
+    for b, r in enumerate(runs):
+        law = r.prepared.law
+        n_rows = int(rows[b])
+        signals = {name: record[b, :n_rows, c].copy() for c, name in enumerate(names)} if traces else {}
+        vector = None
+        spec = None
+        if recorded is not None:
+            f = recorded[1]
+            spec = f.block.recorded_vector()
+            local = recorded[0]
+            index = [i for i, (loc, _, _) in enumerate(lay.vstates) if loc == local][0]
+            vector = VS[b, VSO[index]:VSO[index + 1]].copy()
+        weights = wrecord[b, :n_rows, :].copy() if (traces and spec is not None) else None
+        acc = {name: float(X[b, acc_rows[name]]) for name in ACCUMULATORS}
+        diverged = int(stop[b])
+        results.append(SimulationResult(
+            scenario=r.prepared.scenario,
+            signals=signals,
+            weights=weights,
+            basis_labels=tuple(law.basis_labels),
+            status="ok" if diverged < 0 else "diverged",
+            diverged_at=None if diverged < 0 else diverged * h,
+            metrics=metrics_from(acc, vector, law.adaptive),
+            design=law.report,
+            kernel_seconds=kernel_seconds / n_runs,
+            loop_seconds=loop_seconds / n_runs,
+            signal_info=info,
+            weights_info=(spec[2], spec[3]) if spec is not None else None,
+            divergence_reason=comp.bound_texts[int(reason[b])] if diverged >= 0 else "",
+            code_hash=comp.digest,
+        ))
+    return results
 
 
-def padded_reference(law: ControllerLaw):
-    """Reference matrices and gains zero-padded to :data:`REFERENCE_SIZE` states."""
-    n = law.ref_A.shape[0]
-    a = np.zeros((REFERENCE_SIZE, REFERENCE_SIZE))
-    a[:n, :n] = law.ref_A
-    b, k = np.zeros(REFERENCE_SIZE), np.zeros(REFERENCE_SIZE)
-    b[:n], k[:n] = law.ref_B, law.k_ref
-    return a, b, k
+def _call(comp, n_begin, n_end, n_final, h, m, decimate, first_sample, row, X, P, VS, VSO, SP, SI, SV, SVO, SS,
+          SSO, TAB, TABN, command, stream, record, wrecord, stop, reason, rows) -> int:
+    """Groups of the widest lane count, then the rest one by one (same templates, same arithmetic)."""
+    n_runs = X.shape[0]
+    wide = max(comp.kernels)
+    cut = n_runs - n_runs % wide if wide > 1 else 0
+    shared0 = SS.copy()
+    out = row
+    for lanes, part in ((wide, slice(0, cut)), (1, slice(cut, n_runs))):
+        if part.stop - part.start == 0:
+            continue
+        SS[:] = shared0
+        out = max(out, comp.kernels[lanes](
+            n_begin, n_end, n_final, h, m, decimate, first_sample, row,
+            X[part], P[part], VS[part], VSO, SP, SI, SV, SVO, SS, SSO, TAB[:, part], TABN[:, part], command,
+            stream[:, part], record[part], wrecord[part], stop[part], reason[part], rows[part]))
+    return out
 
 
-def _metrics(acc: np.ndarray, weights: np.ndarray, law: ControllerLaw) -> dict[str, float]:
-    count = max(acc[4], 1.0)
-    to_deg = 180.0 / math.pi
-    metrics = {
-        "rms_error_deg": math.sqrt(acc[0] / count) * to_deg,
-        "max_error_deg": acc[1] * to_deg,
-        "rms_aileron_deg": math.sqrt(acc[2] / count) * to_deg,
-        # adaptive input vs the true matched disturbance; not defined for MFC
-        "rms_estimation_error": math.sqrt(acc[3] / count) if law.adaptive else float("nan"),
-        "final_weight_norm": float(np.linalg.norm(weights)) if law.adaptive else float("nan"),
-        "steps": float(acc[4]),
-    }
-    return metrics
+def _recorded_size(lay, vstates0) -> int:
+    if lay.recorded is None:
+        return 0
+    local = lay.recorded[0]
+    for i, (loc, _, _) in enumerate(lay.vstates):
+        if loc == local:
+            return int(np.asarray(vstates0[i]).size)
+    return 0
+
+
+def group_batches(items: Sequence, prepared_of: Callable, limit: int) -> list[list]:
+    """Split ``items`` into groups of at most ``limit`` with equal :func:`batch_key`, in order."""
+    groups: dict[str, list] = {}
+    order: list[str] = []
+    for item in items:
+        key = batch_key(prepared_of(item))
+        if key not in groups:
+            groups[key] = []
+            order.append(key)
+        groups[key].append(item)
+    out = []
+    for key in order:
+        members = groups[key]
+        out += [members[i:i + limit] for i in range(0, len(members), limit)]
+    return out
+
+
+def run_identity_extra(prepared: Prepared) -> str:
+    """fsmrac version and the hash of the compiled code and component sources: part of a run's identity."""
+    from .. import __version__
+
+    return f"{__version__}:{run_data(prepared).compiled.digest}"
+
+
+__all__ = ["CHUNK_SAMPLES", "Prepared", "prepare", "simulate", "simulate_batch", "batch_key", "math"]

@@ -1,0 +1,530 @@
+"""The engine: one generic closed loop, generated from the blocks of a run, compiled once.
+
+Loop (per kernel call, i.e. per chunk, for a batch of runs in lockstep, run index innermost)::
+
+    for n in plant steps of the chunk:
+        if a sample is due: r = command; shared_sample           (once per batch)
+        for each run still going:
+            if a sample is due: sensors, controller ("sample")    (ZOH: uc held until the next sample)
+            instant (e.g. Delta at the state), metrics, record every `decimate` steps
+            step_pre (stage inputs), RK4 of every continuous state, step_post
+            divergence check (every Bound of every block): a run that fails stops alone
+        shared_sample_end, shared_step (e.g. the reference model), once per batch
+
+Why code generation
+-------------------
+numba 0.68 never caches a jitted function passed as an argument or captured by a
+factory closure, a jitclass argument never caches, a tuple of first-class
+functions costs an indirect call per use, and ``@overload`` on NamedTuple types
+caches but goes stale when a component's source changes (only the kernel's code
+is hashed). Generating the source instead gives, at once: zero-overhead
+composition (each component's equations are pasted inline, in registers), a
+kernel that numba caches on disk like any module function, and no staleness by
+construction: the generated file is named by a SHA-256 of its own text, of the
+source of every module that contributed a block, of this module and of the numba
+version, so any edit gives a new file and a fresh compile, while an unchanged
+structure loads from numba's cache. The generated files live in
+``$FSMRAC_KERNEL_CACHE`` (default ``$XDG_CACHE_HOME/fsmrac/kernels`` or
+``~/.cache/fsmrac/kernels``); they are readable, and deleting them is always safe.
+
+The compiled code depends only on the structure of a run (the block types and
+what their ``structure()`` returns); every value is data, passed in arrays. A run
+alone is a batch of one through the same compiled code, so a run in a batch is
+bit-identical to the run alone (tests/test_kernel.py checks it, including a run
+that diverges inside a batch).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import importlib.util
+import inspect
+import os
+import re
+import sys
+import textwrap
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Optional
+
+import numpy as np
+
+from .blocks import SLOTS, Block, Signal
+
+#: fastmath flags of the generated kernel; never nnan/ninf: the divergence checks need NaN
+FASTMATH = {"contract", "arcp", "nsz", "afn"}
+
+#: engine wires usable in every template
+ENGINE_WIRES = {"h": "h", "dt": "dt", "n": "n", "k": "k", "j": "j", "r": "r", "n_begin": "n_begin", "run": "run"}
+
+#: signals the engine itself records
+ENGINE_SIGNALS = (
+    Signal("time", "s", "time", "{n} * {h}", 0),
+    Signal("command", "rad", "roll-angle command r, as sampled by the controller", "{r}", 1),
+)
+
+HELPERS = '''
+@njit(cache=True, inline="always")
+def table_value(t, table, n, inv_step):
+    """Linear interpolation of ``table`` (``n`` valid entries, step ``1 / inv_step``) at ``t``, held after the end.
+
+    Written with early returns: this shape compiles to branch-light code.
+    """
+    if n == 0:
+        return 0.0
+    x = t * inv_step
+    i = int(x)
+    if i >= n - 1:
+        return table[n - 1]
+    return table[i] + (x - i) * (table[i + 1] - table[i])
+'''
+
+_IDENT = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
+
+
+class TemplateError(ValueError):
+    pass
+
+
+@dataclass
+class Flat:
+    """A block with its role, its parent (for ``sample_end``) and its own names."""
+
+    role: str
+    block: Block
+    depth: int
+    own: dict[str, str] = field(default_factory=dict)
+
+
+def flatten(top: list[tuple[str, Block]]) -> list[Flat]:
+    out: list[Flat] = []
+
+    def visit(role: str, block: Block, depth: int) -> None:
+        block.role = role
+        out.append(Flat(role, block, depth))
+        for i, part in enumerate(block.parts()):
+            visit(f"{role}{i}", part, depth + 1)
+
+    for role, block in top:
+        visit(role, block, 0)
+    return out
+
+
+def structure_key(flat: list[Flat]) -> tuple:
+    """What the generated code depends on: block types and their ``structure()``."""
+    return tuple((f.role, type(f.block).__module__, type(f.block).__qualname__, tuple(f.block.structure()))
+                 for f in flat)
+
+
+# ---------------------------------------------------------------------------
+# layout: where every name lives in the kernel's arrays
+# ---------------------------------------------------------------------------
+@dataclass
+class Layout:
+    flat: list[Flat]
+    states: list[tuple[str, Flat, str]] = field(default_factory=list)      # (local, block, name)
+    params: list[tuple[str, Flat, str]] = field(default_factory=list)
+    vstates: list[tuple[str, Flat, str]] = field(default_factory=list)
+    sparams: list[tuple[str, Flat, str]] = field(default_factory=list)
+    sints: list[tuple[str, Flat, str]] = field(default_factory=list)
+    svectors: list[tuple[str, Flat, str]] = field(default_factory=list)
+    sstates: list[tuple[str, Flat, str]] = field(default_factory=list)
+    tables: list[tuple[str, Flat, str]] = field(default_factory=list)
+    streams: list[tuple[str, Flat, str]] = field(default_factory=list)
+    wires: dict[str, str] = field(default_factory=dict)                    # wire -> local
+    outputs: dict[str, tuple[Flat, str]] = field(default_factory=dict)     # wire -> (block, template)
+    continuous: list[tuple[str, Flat, str]] = field(default_factory=list)  # (local, block, derivative)
+    signals: list[tuple[Signal, Flat]] = field(default_factory=list)
+    recorded: Optional[tuple[str, Flat]] = None                            # (local of the vector, block)
+
+    @classmethod
+    def of(cls, flat: list[Flat]) -> "Layout":
+        lay = cls(flat)
+        for f in flat:
+            b = f.block
+
+            def add(kind: list, names) -> None:
+                for name in names:
+                    local = f"{f.role}_{name}"
+                    if name in f.own:
+                        raise TemplateError(f"{type(b).__name__}: name {name!r} declared twice")
+                    f.own[name] = local
+                    kind.append((local, f, name))
+
+            add(lay.states, b.states())
+            add(lay.params, b.params())
+            add(lay.vstates, b.vector_states())
+            add(lay.sparams, b.shared_params())
+            add(lay.sints, b.shared_ints())
+            add(lay.svectors, b.shared_vectors())
+            add(lay.sstates, b.shared_states())
+            add(lay.tables, b.tables())
+            for name in b.tables():
+                f.own[f"{name}_n"] = f"{f.role}_{name}_n"
+            add(lay.streams, b.streams())
+            for name in b.locals:
+                f.own.setdefault(name, f"{f.role}_{name}")
+            for wire, name in b.provides().items():
+                if wire in lay.wires or wire in ENGINE_WIRES:
+                    raise TemplateError(f"wire {wire!r} provided twice ({type(b).__name__})")
+                if name not in f.own:
+                    raise TemplateError(f"{type(b).__name__} provides {wire!r} as unknown name {name!r}")
+                lay.wires[wire] = f.own[name]
+            for wire, template in b.outputs().items():
+                lay.outputs[wire] = (f, template)
+            for name, derivative in b.derivatives().items():
+                if name not in b.states():
+                    raise TemplateError(f"{type(b).__name__}: continuous state {name!r} is not in states()")
+                lay.continuous.append((f.own[name], f, derivative))
+            for signal in b.signals():
+                lay.signals.append((signal, f))
+            if b.recorded_vector() is not None:
+                lay.recorded = (f.own[b.recorded_vector()[0]], f)
+        engine = Flat("engine", Block(), 0)
+        lay.signals = [(s, engine) for s in ENGINE_SIGNALS] + lay.signals
+        lay.signals.sort(key=lambda item: item[0].order)
+        names = [s.name for s, _ in lay.signals]
+        if len(set(names)) != len(names):
+            raise TemplateError(f"a recorded signal name is declared twice: {names}")
+        return lay
+
+    @property
+    def signal_info(self) -> dict[str, tuple[str, str]]:
+        return {s.name: (s.units, s.long_name) for s, _ in self.signals}
+
+
+# ---------------------------------------------------------------------------
+# rendering templates
+# ---------------------------------------------------------------------------
+_STAGE_D = {1: "d_t", 2: "d_half", 3: "d_half", 4: "d_next"}
+_FIELD = re.compile(r"\{([A-Za-z_][A-Za-z0-9_]*)\}")
+
+
+class Renderer:
+    """Renders templates: own names and wires to kernel locals, per lane (``__<l>``) for per-run
+    names, at an RK4 stage (``_<stage>``) for continuous states."""
+
+    def __init__(self, lay: Layout) -> None:
+        self.lay = lay
+        self.continuous = {local for local, _, _ in lay.continuous}
+        self.shared = {local for kind in (lay.sparams, lay.sints, lay.svectors, lay.sstates) for local, _, _ in kind}
+
+    def _local(self, local: str, stage: Optional[int], lane: Optional[int]) -> str:
+        if stage is not None and stage > 1 and local in self.continuous:
+            local = f"{local}_{stage}"
+        if lane is not None and local not in self.shared:
+            local = f"{local}__{lane}"
+        return local
+
+    def name(self, f: Flat, name: str, stage: Optional[int], lane: Optional[int]) -> str:
+        lay = self.lay
+        if stage is not None and stage > 1 and name in lay.outputs:
+            owner, template = lay.outputs[name]
+            return "(" + self.render(owner, template, stage, lane) + ")"
+        if name == "d" and stage is not None:
+            return self._local(self.lay.wires[_STAGE_D[stage]], None, lane)
+        if name in f.own:
+            return self._local(f.own[name], stage, lane)
+        if name in lay.wires:
+            return self._local(lay.wires[name], stage, lane)
+        if name in lay.outputs:
+            owner, template = lay.outputs[name]
+            text = self.render(owner, template, stage, lane)
+            return text if _IDENT.match(text) else "(" + text + ")"
+        if name in ENGINE_WIRES:
+            return f"run__{lane}" if name == "run" and lane is not None else ENGINE_WIRES[name]
+        raise TemplateError(f"{type(f.block).__name__} (role {f.role}): unknown name {{{name}}} in a template; "
+                            f"known: own {sorted(f.own)}, wires {sorted(lay.wires) + sorted(lay.outputs)}")
+
+    def render(self, f: Flat, template: str, stage: Optional[int] = None, lane: Optional[int] = None) -> str:
+        text = template.replace("{{", "\0").replace("}}", "\1")
+        text = _FIELD.sub(lambda m: self.name(f, m.group(1), stage, lane), text)
+        if "{" in text or "}" in text:
+            raise TemplateError(f"{type(f.block).__name__}: malformed placeholder in {template!r}")
+        return text.replace("\0", "{").replace("\1", "}")
+
+
+def _indent(text: str, level: int) -> str:
+    return textwrap.indent(text, "    " * level) if text else ""
+
+
+#: lane counts a module is generated for: a run alone uses 1; a batch runs groups of LANES[-1]
+LANES = (1, 4)
+
+
+# ---------------------------------------------------------------------------
+# the generated kernel
+# ---------------------------------------------------------------------------
+def generate(lay: Layout) -> str:
+    """Source of the kernel module for this layout: ``kernel_<L>`` for every L in :data:`LANES`."""
+    for f in lay.flat:
+        unknown = set(f.block.code()) - set(SLOTS)
+        if unknown:
+            raise TemplateError(f"{type(f.block).__name__}: unknown slot(s) {sorted(unknown)}; slots: {SLOTS}")
+    header = ('"""Generated by fsmrac_cli.simulation.engine: do not edit (the file name is the hash of its\n'
+              'sources; an edit to a component gives a new file)."""\n\n'
+              "import math\n\nfrom numba import njit\n\n"
+              f"FASTMATH = set({sorted(FASTMATH)!r})\n")
+    source = header + HELPERS + "".join(_kernel(lay, lanes) for lanes in LANES)
+    # drop the blank lines empty slots leave
+    return "\n".join(line for line in source.split("\n") if line.strip()) + "\n"
+
+
+def _kernel(lay: Layout, L: int) -> str:
+    rd = Renderer(lay)
+    flat = lay.flat
+    lanes = range(L)
+    nl = "\n"
+
+    def shared_slot(name: str) -> str:
+        return nl.join(rd.render(f, f.block.code()[name]) for f in flat if f.block.code().get(name))
+
+    def lane_slot(name: str, lane: int) -> str:
+        out = []
+        if name == "sample":
+            # sensors and controllers in block order; a block's sample_end after its parts
+            pending: list[tuple[int, Flat]] = []
+            for f in flat:
+                while pending and pending[-1][0] >= f.depth:
+                    _, parent = pending.pop()
+                    out.append(rd.render(parent, parent.block.sample_end(), None, lane))
+                code = f.block.code().get("sample", "")
+                if code:
+                    out.append(rd.render(f, code, None, lane))
+                if f.block.sample_end():
+                    pending.append((f.depth, f))
+            while pending:
+                _, parent = pending.pop()
+                out.append(rd.render(parent, parent.block.sample_end(), None, lane))
+        else:
+            for f in flat:
+                code = f.block.code().get(name, "")
+                if code:
+                    out.append(rd.render(f, code, None, lane))
+        return nl.join(t for t in out if t)
+
+    def each(name: str, guard: bool) -> str:
+        parts = []
+        for l in lanes:
+            body = lane_slot(name, l)
+            if body:
+                parts.append(f"if alive__{l}:{nl}" + _indent(body, 1) if guard else body)
+        return nl.join(parts)
+
+    def per_lane(lines_of) -> str:
+        return nl.join(line for l in lanes for line in lines_of(l))
+
+    load = per_lane(lambda l: (
+        [f"run__{l} = g * {L} + {l}", f"alive__{l} = stop[run__{l}] < 0"]
+        + [f"{local}__{l} = X[run__{l}, {i}]" for i, (local, _, _) in enumerate(lay.states)]
+        + [f"{local}__{l} = P[run__{l}, {i}]" for i, (local, _, _) in enumerate(lay.params)]
+        + [f"{local}__{l} = VS[run__{l}, VSO[{i}]:VSO[{i + 1}]]" for i, (local, _, _) in enumerate(lay.vstates)]
+        + [x for i, (local, _, _) in enumerate(lay.tables)
+           for x in (f"{local}__{l} = TAB[{i}, run__{l}]", f"{local}_n__{l} = TABN[{i}, run__{l}]")]))
+    store = per_lane(lambda l: [f"X[run__{l}, {i}] = {local}__{l}" for i, (local, _, _) in enumerate(lay.states)])
+    shared = ([f"{local} = SP[{i}]" for i, (local, _, _) in enumerate(lay.sparams)]
+              + [f"{local} = SI[{i}]" for i, (local, _, _) in enumerate(lay.sints)]
+              + [f"{local} = SV[SVO[{i}]:SVO[{i + 1}]]" for i, (local, _, _) in enumerate(lay.svectors)])
+    shared_state = [f"{local} = S[SSO[{i}]:SSO[{i + 1}]]" for i, (local, _, _) in enumerate(lay.sstates)]
+    sample = nl.join(
+        f"if alive__{l}:{nl}" + _indent(nl.join(
+            [f"{local}__{l} = STREAM[{i}, run__{l}, j]" for i, (local, _, _) in enumerate(lay.streams)]
+            + [lane_slot("sample", l)]), 1)
+        for l in lanes)
+    any_alive = " or ".join(f"alive__{l}" for l in lanes)
+
+    # RK4 over every continuous state (classic, uc held), statement by statement across the lanes
+    rk = []
+    cont = lay.continuous
+
+    def deriv(stage: int) -> None:
+        for local, f, template in cont:
+            for l in lanes:
+                rk.append(f"k{stage}_{local}__{l} = " + rd.render(f, template, stage, l))
+
+    deriv(1)
+    for stage, factor in ((2, "hh"), (3, "hh"), (4, "h")):
+        for local, _, _ in cont:
+            for l in lanes:
+                rk.append(f"{local}_{stage}__{l} = {local}__{l} + {factor} * k{stage - 1}_{local}__{l}")
+        deriv(stage)
+    for local, _, _ in cont:
+        for l in lanes:
+            v = f"{local}__{l}"
+            rk.append(f"{v} = {v} + h6 * (k1_{v} + 2.0 * k2_{v} + 2.0 * k3_{v} + k4_{v})")
+    rk4 = nl.join(rk)
+
+    bounds = [(f, b) for f in flat if f.role == "lim" for b in f.block.bounds()]
+    bounds += [(f, b) for f in flat if f.role != "lim" for b in f.block.bounds()]
+    checks = []
+    for l in lanes:
+        checks.append(f"if alive__{l}:")
+        for i, (f, b) in enumerate(bounds):
+            checks.append(f"    {'if' if i == 0 else 'elif'} not ({rd.render(f, b.expr, None, l)}):")
+            checks.append(f"        stop[run__{l}] = n + 1{nl}        reason[run__{l}] = {i}{nl}"
+                          f"        alive__{l} = False")
+    check = nl.join(checks)
+
+    def record_lane(l: int) -> list[str]:
+        rec = [f"if alive__{l}:"]
+        for c, (signal, f) in enumerate(lay.signals):
+            rec.append(f"    record[run__{l}, row, {c}] = {rd.render(f, signal.expr, None, l)}")
+        if lay.recorded is not None:
+            local = f"{lay.recorded[0]}__{l}"
+            rec.append(f"    for i in range({local}.shape[0]):{nl}        wrecord[run__{l}, row, i] = {local}[i]")
+        rec.append(f"    rows[run__{l}] = row + 1")
+        return rec
+    record = per_lane(record_lane)
+
+    return f'''
+@njit(cache=True, fastmath=FASTMATH)
+def kernel_{L}(n_begin, n_end, n_final, h, m, decimate, sample_begin, row_begin,
+           X, P, VS, VSO, SP, SI, SV, SVO, SS, SSO, TAB, TABN, command, STREAM,
+           record, wrecord, stop, reason, rows):
+    """Advance instants n_begin <= n < n_end of the runs not stopped, {L} in lockstep per group
+    (n_begin a multiple of m; the number of runs a multiple of {L}). Returns the next record row."""
+    dt = m * h
+    hh = 0.5 * h
+    h6 = h / 6.0
+    n_groups = X.shape[0] // {L}
+{_indent(nl.join(shared), 1)}
+    row_end = row_begin
+    S0 = SS.copy()
+    for g in range(n_groups):
+{_indent(load, 2)}
+        if not ({any_alive}):
+            continue
+        S = S0.copy()
+{_indent(nl.join(shared_state), 2)}
+        n = n_begin
+        k = n_begin // m
+        j = 0
+        r = 0.0
+{_indent(shared_slot("shared_setup"), 2)}
+{_indent(each("run_setup", False), 2)}
+        sample_count = 0
+        record_count = (decimate - n_begin % decimate) % decimate
+        row = row_begin
+        complete = False
+        dead = False
+        for n in range(n_begin, n_end):
+            sampling = sample_count == 0
+            if sampling:
+                sample_count = m
+                j = k - sample_begin
+                r = command[j]
+{_indent(shared_slot("shared_sample"), 4)}
+{_indent(sample, 4)}
+{_indent(each("instant", False), 3)}
+{_indent(each("accumulate", True), 3)}
+            if record_count == 0:
+{_indent(record, 4)}
+                record_count = decimate
+                row += 1
+            record_count -= 1
+            if n == n_final:
+                complete = True
+                break
+{_indent(each("step_pre", False), 3)}
+{_indent(rk4, 3)}
+{_indent(each("step_post", False), 3)}
+{_indent(check, 3)}
+            if sampling:
+{_indent(shared_slot("shared_sample_end"), 4)}
+                k += 1
+            sample_count -= 1
+{_indent(shared_slot("shared_step"), 3)}
+            if not ({any_alive}):
+                dead = True
+                break
+        if complete or not dead:
+            SS[:] = S
+            row_end = row
+{_indent(store, 2)}
+    return row_end
+'''
+
+
+def bound_texts(lay: Layout) -> list[str]:
+    """Divergence reasons, in the order the kernel numbers them."""
+    bounds = [b for f in lay.flat if f.role == "lim" for b in f.block.bounds()]
+    bounds += [b for f in lay.flat if f.role != "lim" for b in f.block.bounds()]
+    return [b.text for b in bounds]
+
+
+# ---------------------------------------------------------------------------
+# hashing, files, compiling
+# ---------------------------------------------------------------------------
+_SOURCES: dict[str, str] = {}
+
+
+def _module_source(name: str) -> str:
+    if name not in _SOURCES:
+        module = sys.modules.get(name)
+        try:
+            _SOURCES[name] = inspect.getsource(module) if module is not None else name
+        except (OSError, TypeError):
+            _SOURCES[name] = name
+    return _SOURCES[name]
+
+
+def component_sources_hash(modules) -> str:
+    """SHA-256 of the engine, the contract and the given component modules' sources, and numba's version."""
+    import numba
+
+    digest = hashlib.sha256(numba.__version__.encode())
+    for name in sorted({__name__, "fsmrac_cli.simulation.blocks", *modules}):
+        digest.update(name.encode())
+        digest.update(_module_source(name).encode())
+    return digest.hexdigest()
+
+
+def cache_dir() -> Path:
+    env = os.environ.get("FSMRAC_KERNEL_CACHE")
+    if env:
+        return Path(env)
+    base = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
+    return Path(base) / "fsmrac" / "kernels"
+
+
+@dataclass
+class Compiled:
+    layout: Layout
+    source: str
+    digest: str
+    kernels: dict
+    path: Path
+    bound_texts: list[str]
+
+
+_COMPILED: dict[tuple, Compiled] = {}
+
+
+def compiled_for(flat: list[Flat]) -> Compiled:
+    """The compiled kernel for this structure (generated, written and imported once per process)."""
+    key = structure_key(flat)
+    hit = _COMPILED.get(key)
+    if hit is not None:
+        return hit
+    lay = Layout.of(flat)
+    source = generate(lay)
+    modules = {type(f.block).__module__ for f in flat}
+    digest = hashlib.sha256((component_sources_hash(modules) + source).encode()).hexdigest()
+    directory = cache_dir()
+    directory.mkdir(parents=True, exist_ok=True)
+    path = directory / f"fsmrac_kernel_{digest[:24]}.py"
+    if not path.exists():
+        tmp = directory / f".{path.name}.{os.getpid()}.tmp"
+        tmp.write_text(source)
+        os.replace(tmp, path)
+    name = f"fsmrac_kernel_{digest[:24]}"
+    module = sys.modules.get(name)
+    if module is None:
+        spec = importlib.util.spec_from_file_location(name, path)
+        module = importlib.util.module_from_spec(spec)
+        sys.modules[name] = module
+        spec.loader.exec_module(module)
+    result = Compiled(lay, source, digest, {lanes: getattr(module, f"kernel_{lanes}") for lanes in LANES}, path,
+                      bound_texts(lay))
+    _COMPILED[key] = result
+    return result

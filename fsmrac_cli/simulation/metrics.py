@@ -1,0 +1,40 @@
+"""Run metrics: the one list of their names, units and meaning.
+
+Accumulated by :class:`~fsmrac_cli.simulation.standard.MetricsBlock` at every
+plant step up to the end (or the divergence), from the true roll angle, the
+reference roll angle, the actuated aileron and the adaptive input.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+#: name -> (units, meaning), in the order tables show them
+METRICS: dict[str, tuple[str, str]] = {
+    "rms_error_deg": ("deg", "RMS of roll angle - reference roll angle"),
+    "max_error_deg": ("deg", "largest |roll angle - reference roll angle|"),
+    "rms_aileron_deg": ("deg", "RMS of the actuated aileron"),
+    "rms_estimation_error": ("rad/s^2", "RMS of uad - (Delta + delta_ex); NaN for a law without adaptive input"),
+    "final_weight_norm": ("rad", "|W| at the end; NaN for a law without weights"),
+    "steps": ("1", "plant steps the metrics cover (an integer)"),
+}
+#: the float-valued metrics (what sweeps summarise and expectations may bound)
+SUMMARY_METRICS = tuple(name for name in METRICS if name != "steps")
+
+ACCUMULATORS = ("sum_sq_error", "max_abs_error", "sum_sq_aileron", "sum_sq_estimation", "count")
+
+
+def metrics_from(acc: dict[str, float], weights: np.ndarray | None, adaptive: bool) -> dict[str, float]:
+    """Metrics from the accumulators and the final weights."""
+    count = max(acc["count"], 1.0)
+    to_deg = 180.0 / math.pi
+    return {
+        "rms_error_deg": math.sqrt(acc["sum_sq_error"] / count) * to_deg,
+        "max_error_deg": acc["max_abs_error"] * to_deg,
+        "rms_aileron_deg": math.sqrt(acc["sum_sq_aileron"] / count) * to_deg,
+        "rms_estimation_error": math.sqrt(acc["sum_sq_estimation"] / count) if adaptive else float("nan"),
+        "final_weight_norm": float(np.linalg.norm(weights)) if adaptive and weights is not None else float("nan"),
+        "steps": int(acc["count"]),
+    }

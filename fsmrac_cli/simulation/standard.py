@@ -1,0 +1,159 @@
+"""Blocks of the loop that are not chosen in YAML by a family of their own: the
+roll-rate sensor (noise and the fed-back angle, (2.41)), the external
+disturbance evaluation, the metric accumulators and the divergence limits.
+
+Their data come from :class:`~fsmrac_cli.signals.noise.NoiseModel` and
+:class:`~fsmrac_cli.signals.disturbances.ExternalDisturbance`; the equations
+that use them in the loop are here, once.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .blocks import Block, Bound, Signal
+from .metrics import ACCUMULATORS
+
+
+class SensorBlock(Block):
+    """Sampled measurements, held between samples: ``p_m = p + n_k`` and
+    ``phi_m = phi + ∫ n dt`` (the angle fed back is the integral of the measured
+    rate, (2.41)), or the true ``phi`` when the noise model says so.
+
+    A measurement delay is a block that reads ``{p}`` / ``{phi}`` through a ring
+    buffer (a vector state) in ``instant`` and publishes the delayed values.
+    """
+
+    def __init__(self, noise) -> None:
+        self.noise = noise
+
+    def params(self):
+        return {"integrate": 1.0 if self.noise.integrate_angle else 0.0}
+
+    def states(self):
+        return {"p_m": 0.0, "phi_m": 0.0, "noise_int": 0.0}
+
+    def streams(self):
+        return {"nk": self.noise.stream()}
+
+    def code(self):
+        return {"sample": (
+            "{p_m} = {p} + {nk}\n"
+            "{phi_m} = {phi} + {noise_int} if {integrate} != 0.0 else {phi}\n"
+            "{noise_int} += {nk} * {dt}"
+        )}
+
+    def provides(self):
+        return {"p_m": "p_m", "phi_m": "phi_m"}
+
+    def signals(self):
+        return (
+            Signal("measured_roll_rate", "rad/s", "measured roll rate p + n, held between samples", "{p_m}", 4),
+            Signal("measured_roll_angle", "rad", "fed-back roll angle (integral of measured roll rate), held", "{phi_m}", 5),
+        )
+
+
+#: a sinusoidal disturbance is advanced by a rotation per half step and re-anchored every this many steps
+RESYNC_STEPS = 4096
+
+
+class DisturbanceBlock(Block):
+    """delta_ex(t) at the RK4 stage times: the table linearly interpolated, plus
+    ``A sin(w t + phase)`` advanced by a rotation of ``w h / 2`` per half step
+    (no sin() per step), re-anchored exactly every :data:`RESYNC_STEPS` steps and
+    at every kernel call. Publishes ``d_t`` (at t), ``d_half``, ``d_next``."""
+
+    locals = ("d_half", "d_next")
+
+    def __init__(self, disturbance) -> None:
+        self.disturbance = disturbance
+
+    def params(self):
+        d = self.disturbance
+        return {"inv_step": 1.0 / d.table_step, "amp": float(d.sine_amplitude), "omega": float(d.sine_omega),
+                "phase": float(d.sine_phase)}
+
+    def states(self):
+        return {"d_t": 0.0, "ss": 0.0, "sc": 0.0, "half_cos": 1.0, "half_sin": 0.0}
+
+    def tables(self):
+        return {"table": np.ascontiguousarray(self.disturbance.table, dtype=float)}
+
+    def code(self):
+        rotate = ("{ss}, {sc} = {ss} * {half_cos} + {sc} * {half_sin}, "
+                  "{sc} * {half_cos} - {ss} * {half_sin}")
+        return {
+            "run_setup": (
+                "{half_cos} = math.cos(0.5 * {omega} * {h})\n"
+                "{half_sin} = math.sin(0.5 * {omega} * {h})\n"
+                "{ss} = math.sin({omega} * ({n_begin} * {h}) + {phase})\n"
+                "{sc} = math.cos({omega} * ({n_begin} * {h}) + {phase})\n"
+                "{d_t} = table_value({n_begin} * {h}, {table}, {table_n}, {inv_step}) + {amp} * {ss}"
+            ),
+            "step_pre": (
+                "{d_half} = table_value(({n} + 0.5) * {h}, {table}, {table_n}, {inv_step})\n"
+                "{d_next} = table_value(({n} + 1) * {h}, {table}, {table_n}, {inv_step})\n"
+                "if {amp} != 0.0:\n"
+                f"    {rotate}\n"
+                "    {d_half} += {amp} * {ss}\n"
+                f"    if ({{n}} + 1) % {RESYNC_STEPS} == 0:\n"
+                "        {ss} = math.sin({omega} * (({n} + 1) * {h}) + {phase})\n"
+                "        {sc} = math.cos({omega} * (({n} + 1) * {h}) + {phase})\n"
+                "    else:\n"
+                f"        {rotate}\n"
+                "    {d_next} += {amp} * {ss}"
+            ),
+            "step_post": "{d_t} = {d_next}",
+        }
+
+    def provides(self):
+        return {"d_t": "d_t", "d_half": "d_half", "d_next": "d_next"}
+
+    def signals(self):
+        return (Signal("gust", "rad/s^2", "external disturbance delta_ex", "{d_t}", 11),)
+
+
+class MetricsBlock(Block):
+    """Accumulators of :data:`fsmrac_cli.simulation.metrics.ACCUMULATORS`, updated at every plant step."""
+
+    locals = ("error", "estimation")
+
+    def states(self):
+        return {name: 0.0 for name in ACCUMULATORS}
+
+    def code(self):
+        return {"accumulate": (
+            "{error} = {phi} - {z}[1]\n"
+            "{sum_sq_error} += {error} * {error}\n"
+            "if abs({error}) > {max_abs_error}:\n"
+            "    {max_abs_error} = abs({error})\n"
+            "{sum_sq_aileron} += {ail} * {ail}\n"
+            "{estimation} = {uad} - ({delta} + {d_t})\n"
+            "{sum_sq_estimation} += {estimation} * {estimation}\n"
+            "{count} += 1.0"
+        )}
+
+
+class LimitsBlock(Block):
+    """Divergence bounds of the ``simulation:`` section, published as wires
+    (``lim_phi`` rad, ``lim_p`` rad/s, ``lim_ail`` rad, ``lim_w2`` squared weight norm)."""
+
+    def __init__(self, simulation) -> None:
+        self.simulation = simulation
+
+    def shared_params(self):
+        s = self.simulation
+        return {"max_phi": math.radians(s.max_roll_angle_deg), "max_p": math.radians(s.max_roll_rate_deg_s),
+                "max_ail": math.radians(s.max_aileron_deg), "max_w2": float(s.max_weight_norm) ** 2}
+
+    def provides(self):
+        return {"lim_phi": "max_phi", "lim_p": "max_p", "lim_ail": "max_ail", "lim_w2": "max_w2"}
+
+    def bounds(self):
+        return (
+            Bound("abs({phi}) <= {lim_phi}", "|roll angle| > simulation.max_roll_angle_deg (or not finite)"),
+            Bound("abs({p}) <= {lim_p}", "|roll rate| > simulation.max_roll_rate_deg_s (or not finite)"),
+            Bound("abs({ail}) <= {lim_ail}", "|aileron| > simulation.max_aileron_deg (or not finite)"),
+        )
