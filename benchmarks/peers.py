@@ -19,8 +19,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from fsmrac_cli.controllers.base import BASIS_STATE
-from fsmrac_cli.simulation.runner import CHUNK_SAMPLES, padded_reference
+from fsmrac_cli.simulation.runner import CHUNK_SAMPLES
 
 
 def _signals(prepared, n_samples):
@@ -33,34 +32,30 @@ def _signals(prepared, n_samples):
     return command, noise
 
 
-def _derivative(x, uc, d, wr, w2, two_zw):
+def _derivative(x, uc, d, plant, w2, two_zw):
     p, phi, u, du = x
-    wing_rock = wr[0] * phi + wr[1] * p + wr[2] * abs(phi) * p + wr[3] * abs(p) * p + wr[4] * p**3
-    return np.array([u + wing_rock + d, p, du, w2 * (uc - u) - two_zw * du])
+    return np.array([plant.control_effectiveness * u + plant.moment(p, phi) + d, p, du, w2 * (uc - u) - two_zw * du])
 
 
-def _rk4(x, uc, t, h, disturbance, wr, w2, two_zw):
+def _rk4(x, uc, t, h, disturbance, plant, w2, two_zw):
     d0, d_half, d1 = disturbance.evaluate(np.array([t, t + 0.5 * h, t + h]))
-    k1 = _derivative(x, uc, d0, wr, w2, two_zw)
-    k2 = _derivative(x + 0.5 * h * k1, uc, d_half, wr, w2, two_zw)
-    k3 = _derivative(x + 0.5 * h * k2, uc, d_half, wr, w2, two_zw)
-    k4 = _derivative(x + h * k3, uc, d1, wr, w2, two_zw)
+    k1 = _derivative(x, uc, d0, plant, w2, two_zw)
+    k2 = _derivative(x + 0.5 * h * k1, uc, d_half, plant, w2, two_zw)
+    k3 = _derivative(x + 0.5 * h * k2, uc, d_half, plant, w2, two_zw)
+    k4 = _derivative(x + h * k3, uc, d1, plant, w2, two_zw)
     return x + h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
 
 
-def _basis(law, t, p_m, phi_m):
-    if law.basis == BASIS_STATE:
-        return np.array([phi_m, p_m, abs(phi_m) * p_m, abs(p_m) * p_m, p_m**3])
-    k = np.arange(1, law.n_harmonics + 1)
-    return np.concatenate([[1.0], np.cos(k * law.omega0 * t), np.sin(k * law.omega0 * t)])
-
-
 class _Controller:
-    """One controller sample: measurement, nominal law, adaptive law (with exact trig)."""
+    """One controller sample: measurement, nominal law, adaptive law (basis parts evaluated
+    exactly, with NumPy trigonometry), for the shipped laws (a linear nominal part, and for
+    the adaptive ones basis parts and the sigma update)."""
 
     def __init__(self, prepared):
         self.law = prepared.law
-        self.ref_a, self.ref_b, self.k_ref = padded_reference(self.law)
+        nominal = self.law.nominal
+        self.k_plant, self.k_ref, self.k_int, self.k_cmd = nominal.k_plant, nominal.k_ref, nominal.k_int, nominal.k_cmd
+        self.ref_a, self.ref_b = self.law.reference.A, self.law.reference.B
         self.dt = prepared.scenario.sample_time
         self.integrate = prepared.noise.integrate_angle
 
@@ -68,13 +63,13 @@ class _Controller:
         law = self.law
         p_m = x[0] + n
         phi_m = x[1] + noise_int if self.integrate else x[1]
-        u_cmd = law.k_cmd * r + law.k_int * angle_sum - law.k_plant @ np.array([p_m, phi_m, x[2], x[3]]) - self.k_ref @ z
+        u_cmd = self.k_cmd * r + self.k_int * angle_sum - self.k_plant @ np.array([p_m, phi_m, x[2], x[3]]) - self.k_ref @ z
         uad = 0.0
         if law.adaptive:
-            beta = _basis(law, t, p_m, phi_m)
+            beta = np.concatenate([part.evaluate(t, p_m, phi_m) for part in law.basis_parts])
             uad = W @ beta
             s = (p_m - z[0]) * law.pb[0] + (phi_m - z[1]) * law.pb[1]
-            W = law.leak_a * W + law.leak_c * s * beta
+            W = law.update.a * W + law.update.c * s * beta
         return u_cmd - uad, W, noise_int + n * self.dt, angle_sum + phi_m * self.dt
 
 
@@ -85,7 +80,7 @@ def numpy_loop(prepared):
     n_samples = scenario.n_steps // m
     command, noise = _signals(prepared, n_samples + 1)
     controller = _Controller(prepared)
-    wr, w2, two_zw = prepared.plant.wing_rock, prepared.actuator.omega**2, 2 * prepared.actuator.zeta * prepared.actuator.omega
+    plant, w2, two_zw = prepared.plant, prepared.actuator.omega**2, 2 * prepared.actuator.zeta * prepared.actuator.omega
     x = np.zeros(4)
     z = np.zeros(5)
     W = np.zeros(max(prepared.law.n_basis, 1))
@@ -99,7 +94,7 @@ def numpy_loop(prepared):
         uc, W, noise_int, angle_sum = controller.sample(t, x, z, W, noise_int, angle_sum, command[k], noise[k])
         for i in range(m):
             n = k * m + i
-            x = _rk4(x, uc, n * h, h, prepared.disturbance, wr, w2, two_zw)
+            x = _rk4(x, uc, n * h, h, prepared.disturbance, plant, w2, two_zw)
             z = controller.ref_a @ z + controller.ref_b * command[k]
     return np.arange(n_samples + 1) * m * h, out
 
@@ -115,7 +110,7 @@ def python_control_loop(prepared):
     command, noise = _signals(prepared, n_samples + 1)
     controller = _Controller(prepared)
     nb = max(prepared.law.n_basis, 1)
-    wr, w2, two_zw = prepared.plant.wing_rock, prepared.actuator.omega**2, 2 * prepared.actuator.zeta * prepared.actuator.omega
+    plant, w2, two_zw = prepared.plant, prepared.actuator.omega**2, 2 * prepared.actuator.zeta * prepared.actuator.omega
 
     def update(t, state, inputs, params):
         x, z, W = state[:4], state[4:9], state[9:9 + nb]
@@ -124,7 +119,7 @@ def python_control_loop(prepared):
         uc, W, noise_int, angle_sum = controller.sample(t, x, z, W, noise_int, angle_sum, r, n)
         k = int(round(t / dt))
         for i in range(m):
-            x = _rk4(x, uc, (k * m + i) * h, h, prepared.disturbance, wr, w2, two_zw)
+            x = _rk4(x, uc, (k * m + i) * h, h, prepared.disturbance, plant, w2, two_zw)
             z = controller.ref_a @ z + controller.ref_b * r
         return np.concatenate([x, z, W, [noise_int, angle_sum]])
 

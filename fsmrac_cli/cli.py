@@ -420,7 +420,9 @@ def analyze(
                                 "roll-rate noise to roll angle (2.46)", (n["peak_frequency_rad_s"], n["peak_magnitude_db"]))),
     ]
     report["mfc_sampled_loop"] = stability.mfc_sampled_analysis(scenario)
-    if scenario.controller.kind != "mfc":
+    from .simulation import design_law
+
+    if design_law(scenario).adaptive:
         report["adaptive_loop_linearised"] = stability.adaptive_loop_analysis(scenario)
     if run_file is not None:
         from .analysis.bounds import lyapunov_bounds

@@ -2,14 +2,15 @@
 
 Layout::
 
-    /                 attrs: fsmrac_version, status, diverged_at (s, NaN if none),
-                             name, controller, seeds, python/numpy/numba/h5py versions
+    /                 attrs: fsmrac_version, status, diverged_at (s, NaN if none), divergence_reason,
+                             code_hash (compiled code + component sources), name, controller, seeds,
+                             python/numpy/numba/h5py versions
     /config           scalar string: the resolved scenario as YAML
-    /signals/time     dimension scale (s)
-    /signals/<name>   1-D float64, attrs units, long_name, dimension 'time'
-    /signals/weights  (time, basis) where the controller adapts; /signals/basis labels it
-    /metrics          attrs: rms_error_deg, max_error_deg, rms_aileron_deg,
-                             rms_estimation_error, final_weight_norm, steps
+    /signals/time     dimension scale (s)            (absent with output.traces: none)
+    /signals/<name>   1-D float64, attrs units, long_name, dimension 'time': every signal the
+                      run's blocks declare (fsmrac_cli.simulation.blocks.Signal)
+    /signals/weights  (time, basis) where the controller records a weight vector; /signals/basis labels it
+    /metrics          attrs: fsmrac_cli.simulation.metrics.METRICS (steps an integer)
 """
 
 from __future__ import annotations
@@ -95,32 +96,35 @@ def write_result(result, path: Path) -> Path:
             f.attrs["design"] = json.dumps(result.design)
             f.create_dataset("config", data=scenario.to_yaml(), dtype=h5py.string_dtype())
 
-            group = f.create_group("signals")
-            from .simulation.result import SIGNALS
-
-            time = group.create_dataset("time", data=result.signals["time"])
-            time.attrs["units"], time.attrs["long_name"] = SIGNALS["time"]
-            time.make_scale("time")
-            for name, (units, long_name) in SIGNALS.items():
-                if name == "time":
-                    continue
-                ds = group.create_dataset(name, data=result.signals[name])
-                ds.attrs["units"], ds.attrs["long_name"] = units, long_name
-                ds.dims[0].attach_scale(time)
-            if result.weights is not None:
-                basis = group.create_dataset("basis", data=np.arange(len(result.basis_labels)))
-                basis.attrs["long_name"] = "basis function index"
-                basis.attrs["labels"] = ",".join(result.basis_labels)
-                basis.make_scale("basis")
-                ds = group.create_dataset("weights", data=result.weights)
-                ds.attrs["units"] = "rad"
-                ds.attrs["long_name"] = "adaptive weights W (" + ", ".join(result.basis_labels) + ")"
-                ds.dims[0].attach_scale(time)
-                ds.dims[1].attach_scale(basis)
+            f.attrs["code_hash"] = result.code_hash
+            f.attrs["divergence_reason"] = result.divergence_reason
+            if result.signals:  # output.traces: none stores metrics and status only
+                group = f.create_group("signals")
+                info = result.signal_info  # declared by the blocks of the run
+                time = group.create_dataset("time", data=result.signals["time"])
+                time.attrs["units"], time.attrs["long_name"] = info["time"]
+                time.make_scale("time")
+                for name, (units, long_name) in info.items():
+                    if name == "time":
+                        continue
+                    ds = group.create_dataset(name, data=result.signals[name])
+                    ds.attrs["units"], ds.attrs["long_name"] = units, long_name
+                    ds.dims[0].attach_scale(time)
+                if result.weights is not None:
+                    basis = group.create_dataset("basis", data=np.arange(len(result.basis_labels)))
+                    basis.attrs["long_name"] = "basis function index"
+                    basis.attrs["labels"] = ",".join(result.basis_labels)
+                    basis.make_scale("basis")
+                    ds = group.create_dataset("weights", data=result.weights)
+                    units, long_name = result.weights_info or ("rad", "adaptive weights W")
+                    ds.attrs["units"] = units
+                    ds.attrs["long_name"] = long_name
+                    ds.dims[0].attach_scale(time)
+                    ds.dims[1].attach_scale(basis)
 
             metrics = f.create_group("metrics")
             for key, value in result.metrics.items():
-                metrics.attrs[key] = float(value)
+                metrics.attrs[key] = value if isinstance(value, int) else float(value)
     return path
 
 
@@ -129,13 +133,13 @@ def read_result(path: Path) -> dict:
     import h5py
 
     with h5py.File(path, "r") as f:
-        group = f["signals"]
+        group = f["signals"] if "signals" in f else {}
         signals = {name: group[name][()] for name in group if name not in ("weights", "basis")}
         return {
             "attrs": {k: (v.decode() if isinstance(v, bytes) else v) for k, v in f.attrs.items()},
             "config": f["config"][()].decode() if isinstance(f["config"][()], bytes) else f["config"][()],
             "signals": signals,
             "weights": group["weights"][()] if "weights" in group else None,
-            "metrics": {k: float(v) for k, v in f["metrics"].attrs.items()},
+            "metrics": {k: (int(v) if isinstance(v, np.integer) else float(v)) for k, v in f["metrics"].attrs.items()},
         }
 

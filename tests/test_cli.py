@@ -42,7 +42,7 @@ def test_run_diverged_exits_1(tmp_path):
                     "--out", tmp_path, "--json", "--no-plots")
     assert result.exit_code == 1
     payload = json.loads(result.stdout)
-    assert payload["status"] == "diverged" and 0.5 < payload["diverged_at"] < 3.0
+    assert payload["status"] == "diverged" and 0.4 < payload["diverged_at"] < 3.0
 
 
 def test_bad_input_exits_2_and_writes_nothing(tmp_path):

@@ -9,30 +9,35 @@ from scipy.linalg import expm
 
 from fsmrac_cli.design.models import plant_matrices
 from fsmrac_cli.simulation import runner, simulate
-from fsmrac_cli.simulation.kernel import rk4_step
 
+import toy_laws
 from conftest import CONTROLLERS, QUIET, make
 
 
-def _rk4_error(h, duration=0.2, uc=0.3, d=0.1):
-    """Max state error of RK4 on the linear plant (no wing rock) against expm."""
-    ap, bp, bd = plant_matrices(50.0, 0.7)
-    x0 = np.array([0.05, -0.02, 0.01, 0.0])
-    n = int(round(duration / h))
-    x = x0.copy()
-    zeros = np.zeros(5)
-    for _ in range(n):
-        rk4_step(x, uc, d, d, d, h, zeros, 2500.0, 70.0)
+def _rk4_error(h, duration=0.2, uc=0.3):
+    """Largest state error of the engine's RK4 on the linear plant (no wing rock, no
+    gust) under a constant aileron command, against expm."""
+    ap, bp, _ = plant_matrices(50.0, 0.7)
+    x0 = np.array([0.05, -0.02, 0.0, 0.0])
+    quiet = {key: value for key, value in copy.deepcopy(QUIET).items() if key != "plant"}
+    scenario = make(**quiet, duration=duration, plant_step=h, sample_time=h,
+                    plant={"wing_rock": "none", "initial_roll_rate_deg": float(np.degrees(x0[0])),
+                           "initial_roll_angle_deg": float(np.degrees(x0[1]))},
+                    controller={"kind": "toy_constant", "value": uc}, output={"decimate": 1})
+    result = simulate(scenario)
+    s = result.signals
+    x = np.array([s["roll_rate"][-1], s["roll_angle"][-1], s["aileron"][-1]])
     block = np.zeros((5, 5))
     block[:4, :4] = ap
-    block[:4, 4] = (bp * uc + bd * d)[:, 0]
-    exact = (expm(block * duration) @ np.append(x0, 1.0))[:4]
+    block[:4, 4] = (bp * uc)[:, 0]
+    exact = (expm(block * duration) @ np.append(x0, 1.0))[:3]
     return np.max(np.abs(x - exact))
 
 
 def test_rk4_is_fourth_order_against_expm():
-    steps = np.array([1e-3, 5e-4, 2.5e-4])
-    errors = np.array([_rk4_error(h) for h in steps])
+    with toy_laws.registered():
+        steps = np.array([1e-3, 5e-4, 2.5e-4])
+        errors = np.array([_rk4_error(h) for h in steps])
     slope = np.polyfit(np.log(steps), np.log(errors), 1)[0]
     assert slope == pytest.approx(4.0, abs=0.15)
 
@@ -131,7 +136,8 @@ def test_decimation_keeps_metrics_and_subsamples_traces():
 def test_as_written_leakage_diverges_and_is_recorded():
     result = simulate(make(controller={"kind": "fsmrac", "leakage": "gamma_sigma"}))
     assert result.status == "diverged"
-    assert 0.5 < result.diverged_at < 3.0
+    assert 0.4 < result.diverged_at < 3.0
+    assert result.divergence_reason.startswith("|aileron| > simulation.max_aileron_deg")
     assert result.signals["time"][-1] <= result.diverged_at
 
 

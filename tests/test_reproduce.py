@@ -26,4 +26,4 @@ def test_quick_reproduction_covers_every_experiment(tmp_path):
     for image in re.findall(r"!\[[^\]]*\]\(([^)]+)\)", report):
         assert (tmp_path / image).exists(), image
     # the leakage question is settled by measurement
-    assert "diverges at 1.28 s (step)" in report
+    assert "diverges at 0.45 s (step)" in report  # stopped when |aileron| passes 90 deg

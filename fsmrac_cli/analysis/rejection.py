@@ -46,7 +46,7 @@ def rejection_scenarios(scenario, frequencies=FREQUENCIES, amplitudes=AMPLITUDES
                 "duration": duration,
                 "plant": {"wing_rock": "none", "initial_roll_rate_deg": 0.0, "initial_roll_angle_deg": 0.0},
                 "output": {"decimate": decimate, "plots": False, "dir": None},
-                "simulation": {"max_roll_angle_deg": 1.0e12},
+                "simulation": {"max_roll_angle_deg": 1.0e12, "max_roll_rate_deg_s": 1.0e12, "max_aileron_deg": 1.0e12},
             })
             # whole sections replaced: whatever the base had, only the sine acts
             data["disturbance"] = {"kind": "sine", "amplitude": amplitude, "omega": omega, "phase_deg": 0.0}

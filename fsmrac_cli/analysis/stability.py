@@ -109,16 +109,18 @@ def margins(a, b, c) -> dict:
 
 
 def adaptive_loop_analysis(scenario) -> dict:
-    """Both leakage forms of the scenario's adaptive controller, linearised."""
-    controller = scenario.controller
+    """Both leakage forms of the scenario's adaptive law, linearised, if the law has a
+    linearisation at W = 0 (it says so: :meth:`ControllerLaw.linearisation`); else the nominal loop."""
+    from ..simulation import design_law
+
+    law = design_law(scenario)
+    linear = law.linearisation()
     out = {}
-    if controller.kind == "fsmrac":
-        basis_norm2 = controller.N + 1
-        forms = {"gamma_sigma": controller.gamma * controller.sigma, "sigma": controller.sigma}
-        for form, rate in forms.items():
-            gain = controller.gamma * basis_norm2
+    if linear is not None:
+        for form, rate in linear["rates"].items():
+            gain = linear["gamma"] * linear["basis_norm2"]
             a, b, c = adaptive_loop(scenario.actuator.omega, scenario.actuator.zeta, scenario.reference.omega,
-                                    scenario.reference.zeta, controller.R, gain, rate)
+                                    scenario.reference.zeta, linear["R"], gain, rate)
             result = margins(a, b, c)
             result.update(leakage_rate=rate, adaptive_gain=gain,
                           quasi_static_rate_gain=a[4, 0] / rate if rate > 0 else float("inf"),
@@ -126,7 +128,7 @@ def adaptive_loop_analysis(scenario) -> dict:
             out[form] = result
     else:
         a, b, c = adaptive_loop(scenario.actuator.omega, scenario.actuator.zeta, scenario.reference.omega,
-                                scenario.reference.zeta, getattr(controller, "R", (1000.0, 0.01)), 0.0, 1.0)
+                                scenario.reference.zeta, getattr(law, "r_diag", (1000.0, 0.01)), 0.0, 1.0)
         result = margins(a, b, c)
         result["note"] = "W' beta(x) is bilinear: its linearisation at W = 0 vanishes; this is the nominal loop"
         out["nominal"] = result

@@ -25,12 +25,14 @@ from .base import CONTROLLERS, ControllerLaw, DesignContext, LinearNominal, Refe
 from .updates import UPDATES, SigmaConfig
 
 
-def _component(registry, value, where: str):
+def _component(registry, value, where: str, default_kind=None):
     """A nested ``kind`` section (or a bare kind name) validated by its registry."""
     if isinstance(value, ComponentConfig):
         return value
     if isinstance(value, str):
         value = {"kind": value}
+    if isinstance(value, dict) and default_kind is not None:
+        value = {"kind": default_kind, **value}
     if not isinstance(value, dict):
         raise ValueError(f"{where}: expected a kind name or a section with a kind, got {value!r}; "
                          f"fix: use one of {', '.join(registry.names())}")
@@ -68,7 +70,7 @@ class AdaptiveConfig(ComponentConfig):
     @field_validator("update", mode="before")
     @classmethod
     def _update(cls, value):
-        return _component(UPDATES, value, "update")
+        return _component(UPDATES, value, "update", default_kind="sigma")
 
     def general(self) -> "AdaptiveConfig":
         return self

@@ -122,7 +122,8 @@ class ControllerLaw(Block):
     :attr:`adaptive`, :meth:`linearisation`, :attr:`uses_mfc_design`.
     """
 
-    def __init__(self, kind: str, reference: ReferenceModel, nominal: Block, report: Optional[dict] = None) -> None:
+    def __init__(self, kind: str, reference: ReferenceModel, nominal: Optional[Block] = None,
+                 report: Optional[dict] = None) -> None:
         self.kind = kind
         self.reference = reference
         self.nominal = nominal
@@ -147,7 +148,7 @@ class ControllerLaw(Block):
         return {"uc": 0.0, "uad": 0.0}
 
     def parts(self):
-        return [self.nominal]
+        return [self.nominal] if self.nominal is not None else []
 
     def sample_end(self):
         return "{uc} = {u_nom} - {uad}"

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 from typing import Literal
 
+import numpy as np
 from pydantic import Field, field_validator
 
 from ..plant.delta_wing import TERMS, term_expr
@@ -78,6 +79,12 @@ class StateBasis(BasisPart):
     def norm2_at_zero_state(self):
         return 0.0 if "1" not in self.terms else 1.0
 
+    def evaluate(self, t, p_m, phi_m):
+        """beta of this part with NumPy (peers, analyses)."""
+        from ..plant.delta_wing import evaluate_terms
+
+        return np.array([evaluate_terms([term], [1.0], p_m, phi_m) for term in self.terms], dtype=float)
+
 
 class FourierConfig(ComponentConfig):
     """``{kind: fourier, N: 10, T: 200}`` (4.38): N harmonics of the period T (s)."""
@@ -106,8 +113,6 @@ class FourierBasis(BasisPart):
         return {"omega0": self.omega0}
 
     def shared_states(self):
-        import numpy as np
-
         return {"hc": np.zeros(self.N), "hs": np.zeros(self.N), "rc": np.zeros(self.N), "rs": np.zeros(self.N)}
 
     def code(self):
@@ -143,6 +148,11 @@ class FourierBasis(BasisPart):
 
     def norm2_at_zero_state(self):
         return float(self.N + 1)
+
+    def evaluate(self, t, p_m, phi_m):
+        """beta of this part with exact NumPy trigonometry (peers, analyses)."""
+        k = np.arange(1, self.N + 1)
+        return np.concatenate([[1.0], np.cos(k * self.omega0 * t), np.sin(k * self.omega0 * t)])
 
 
 BASES: Registry[BasisPart] = Registry("basis")

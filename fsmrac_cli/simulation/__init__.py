@@ -8,7 +8,7 @@ from importlib import import_module
 
 _NAMES = {
     "SIGNALS": ".result", "SimulationResult": ".result",
-    "Prepared": ".runner", "prepare": ".runner", "simulate": ".runner", "simulate_batch": ".runner",
+    "Prepared": ".runner", "prepare": ".runner", "simulate": ".runner", "simulate_batch": ".runner", "design_law": ".runner",
 }
 
 __all__ = sorted(_NAMES)

@@ -25,9 +25,9 @@ SIGNALS: dict[str, tuple[str, str]] = {
     "reference_roll_angle": ("rad", "reference-model roll angle"),
     "aileron_command": ("rad", "commanded aileron uc, held between samples"),
     "aileron": ("rad", "actuated aileron u"),
-    "wing_rock": ("rad/s^2", "wing-rock moment delta_wr (2.4)"),
+    "wing_rock": ("rad/s^2", "wing-rock moment Delta(phi, p) (2.4)"),
     "gust": ("rad/s^2", "external disturbance delta_ex"),
-    "adaptive_input": ("rad", "adaptive input uad = W' beta (0 for MFC)"),
+    "adaptive_input": ("rad", "adaptive input uad = W' beta (0 without adaptation)"),
 }
 
 

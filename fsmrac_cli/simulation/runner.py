@@ -76,6 +76,14 @@ def prepare(scenario) -> Prepared:
     )
 
 
+def design_law(scenario) -> ControllerLaw:
+    """The scenario's controller law alone (no signal drawn): for analyses and reports."""
+    actuator = _build(ACTUATORS, scenario.actuator)
+    context = DesignContext(actuator, scenario.reference.omega, scenario.reference.zeta,
+                            scenario.sample_time, scenario.plant_step)
+    return _build(CONTROLLERS, scenario.controller, context)
+
+
 def keeps_traces(scenario) -> bool:
     return getattr(scenario.output, "traces", "all") != "none"
 
