@@ -27,7 +27,7 @@ def _signals(prepared, n_samples):
     scenario = prepared.scenario
     dt = scenario.sample_time
     command = prepared.command.sample(np.arange(n_samples) * dt)
-    draw = prepared.noise.stream()
+    draw = prepared.noise.stream(dt)
     noise = np.concatenate([draw(min(CHUNK_SAMPLES, n_samples - i)) for i in range(0, n_samples, CHUNK_SAMPLES)])
     return command, noise
 

@@ -3,14 +3,18 @@
 Layout::
 
     /                 attrs: fsmrac_version, status, diverged_at (s, NaN if none), divergence_reason,
-                             code_hash (compiled code + component sources), name, controller, seeds,
-                             python/numpy/numba/h5py versions
-    /config           scalar string: the resolved scenario as YAML
-    /signals/time     dimension scale (s)            (absent with output.traces: none)
+                             code_hash (compiled code + component sources), name, controller (kind), controller_label (words),
+                             output_dir (absolute), seeds, python/numpy/numba/h5py versions
+    /config           scalar string: the resolved scenario as YAML, output.dir = the
+                      directory the file was actually written to
+    /signals/time     dimension scale (s); no /signals at all with output.traces: none
     /signals/<name>   1-D float64, attrs units, long_name, dimension 'time': every signal the
                       run's blocks declare (fsmrac_cli.simulation.blocks.Signal)
-    /signals/weights  (time, basis) where the controller records a weight vector; /signals/basis labels it
-    /metrics          attrs: fsmrac_cli.simulation.metrics.METRICS (steps an integer)
+    /signals/weights  (time, basis) where the controller records a weight vector
+    /signals/basis    the basis functions' labels (strings): the coordinate of 'basis'
+    /metrics/<name>   scalar dataset per metric (simulation.result.METRICS), attrs units,
+                      long_name; ``steps`` is an integer. The same values are attributes
+                      of /metrics (the 0.1 layout) for readers of that.
 """
 
 from __future__ import annotations
@@ -25,6 +29,7 @@ import numpy as np
 
 from . import __version__
 from .errors import OutputError
+from .quantities import component_words
 
 
 def atomic_path(path: Path):
@@ -82,6 +87,8 @@ def write_result(result, path: Path) -> Path:
 
     path = Path(path)
     scenario = result.scenario
+    # the stored config says where the run actually went (--out, a sweep's runs/ ...)
+    used = scenario.model_copy(update={"output": scenario.output.model_copy(update={"dir": str(path.parent)})})
     with atomic_path(path) as tmp:
         with h5py.File(tmp, "w") as f:
             f.attrs["fsmrac_version"] = __version__
@@ -89,15 +96,19 @@ def write_result(result, path: Path) -> Path:
             f.attrs["diverged_at"] = float("nan") if result.diverged_at is None else float(result.diverged_at)
             f.attrs["name"] = scenario.name
             f.attrs["controller"] = scenario.controller.kind
+            f.attrs["controller_label"] = component_words(scenario.controller)
+            f.attrs["output_dir"] = str(path.parent.resolve())
             for key, value in scenario.seeds().items():
                 f.attrs[key] = value
             for key, value in versions().items():
                 f.attrs[key] = value
             f.attrs["design"] = json.dumps(result.design)
-            f.create_dataset("config", data=scenario.to_yaml(), dtype=h5py.string_dtype())
+            f.create_dataset("config", data=used.to_yaml(), dtype=h5py.string_dtype())
 
             f.attrs["code_hash"] = result.code_hash
             f.attrs["divergence_reason"] = result.divergence_reason
+            from .simulation.result import METRICS
+
             if result.signals:  # output.traces: none stores metrics and status only
                 group = f.create_group("signals")
                 info = result.signal_info  # declared by the blocks of the run
@@ -111,25 +122,26 @@ def write_result(result, path: Path) -> Path:
                     ds.attrs["units"], ds.attrs["long_name"] = units, long_name
                     ds.dims[0].attach_scale(time)
                 if result.weights is not None:
-                    basis = group.create_dataset("basis", data=np.arange(len(result.basis_labels)))
-                    basis.attrs["long_name"] = "basis function index"
-                    basis.attrs["labels"] = ",".join(result.basis_labels)
+                    basis = group.create_dataset("basis", data=list(result.basis_labels), dtype=h5py.string_dtype())
+                    basis.attrs["long_name"] = "basis function"
                     basis.make_scale("basis")
                     ds = group.create_dataset("weights", data=result.weights)
                     units, long_name = result.weights_info or ("rad", "adaptive weights W")
-                    ds.attrs["units"] = units
-                    ds.attrs["long_name"] = long_name
+                    ds.attrs["units"], ds.attrs["long_name"] = units, long_name
                     ds.dims[0].attach_scale(time)
                     ds.dims[1].attach_scale(basis)
 
             metrics = f.create_group("metrics")
             for key, value in result.metrics.items():
-                metrics.attrs[key] = value if isinstance(value, int) else float(value)
+                value = np.int64(value) if isinstance(value, (int, np.integer)) else float(value)
+                metrics.attrs[key] = value
+                ds = metrics.create_dataset(key, data=value)
+                ds.attrs["units"], ds.attrs["long_name"] = METRICS.get(key, ("", key))
     return path
 
 
 def read_result(path: Path) -> dict:
-    """Read a run file back: ``{"attrs", "config", "signals", "weights", "metrics"}``."""
+    """Read a run file back: ``{"attrs", "config", "signals", "weights", "basis", "metrics"}``."""
     import h5py
 
     with h5py.File(path, "r") as f:
@@ -140,6 +152,7 @@ def read_result(path: Path) -> dict:
             "config": f["config"][()].decode() if isinstance(f["config"][()], bytes) else f["config"][()],
             "signals": signals,
             "weights": group["weights"][()] if "weights" in group else None,
+            "basis": [b.decode() if isinstance(b, bytes) else str(b) for b in group["basis"][()]] if "basis" in group else [],
             "metrics": {k: (int(v) if isinstance(v, np.integer) else float(v)) for k, v in f["metrics"].attrs.items()},
         }
 

@@ -22,7 +22,7 @@ from ..schema import ComponentConfig
 from ..simulation.blocks import Bound
 from .bases import BASES
 from .base import CONTROLLERS, ControllerLaw, DesignContext, LinearNominal, ReferenceModel, matrix_report
-from .updates import UPDATES, SigmaConfig
+from .updates import UPDATES
 
 
 def _component(registry, value, where: str, default_kind=None):
@@ -53,10 +53,10 @@ class AdaptiveConfig(ComponentConfig):
     """``controller: {kind: adaptive, basis: [...], gamma, R, update: {...}}``."""
 
     kind: Literal["adaptive"] = "adaptive"
-    basis: tuple[Any, ...] = ("state",)
+    basis: tuple[Any, ...] = Field(("state",), validate_default=True, description="parts: state, fourier")
     gamma: float = Field(ge=0, description="learning rate, Gamma = gamma I")
     R: tuple[float, float] = (1000.0, 0.01)
-    update: Any = SigmaConfig()
+    update: Any = Field({"kind": "sigma"}, validate_default=True, description="update rule: sigma")
 
     @field_validator("basis", mode="before")
     @classmethod
@@ -74,6 +74,18 @@ class AdaptiveConfig(ComponentConfig):
 
     def general(self) -> "AdaptiveConfig":
         return self
+
+    def label(self) -> str:
+        """``"adaptive [state + fourier] (σ leakage)"``: the parts, and the leakage when there is any."""
+        title = f"{super().label()} [{' + '.join(part.kind for part in self.basis)}]"
+        return leakage_label(title, getattr(self.update, "sigma", 0.0), getattr(self.update, "leakage", ""))
+
+
+def leakage_label(title: str, sigma: float, leakage: str) -> str:
+    """``"FS-MRAC (σ leakage)"``: the title, and which leakage (4.29) when there is any."""
+    if sigma <= 0:
+        return title
+    return f"{title} ({'σ' if leakage == 'sigma' else 'γσ'} leakage)"
 
 
 class AdaptiveLaw(ControllerLaw):

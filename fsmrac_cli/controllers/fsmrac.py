@@ -5,16 +5,18 @@ from __future__ import annotations
 
 from typing import Literal
 
-from pydantic import Field
+from pydantic import ConfigDict, Field
 
 from ..schema import ComponentConfig
-from .adaptive import AdaptiveConfig, AdaptiveLaw, build_adaptive
+from .adaptive import AdaptiveConfig, AdaptiveLaw, build_adaptive, leakage_label
 from .bases import fourier_basis_labels  # noqa: F401  (historical import place)
 from .base import CONTROLLERS, DesignContext
 
 
 class FsmracConfig(ComponentConfig):
     """``controller: {kind: fsmrac, N: 10, T: 200, gamma: 0.2, sigma: 100, leakage: ..., R: [...]}``."""
+
+    model_config = ConfigDict(title="FS-MRAC")
 
     kind: Literal["fsmrac"] = "fsmrac"
     gamma: float = Field(0.2, ge=0, description="learning rate, Gamma = gamma I")
@@ -23,6 +25,9 @@ class FsmracConfig(ComponentConfig):
     R: tuple[float, float] = (1000.0, 0.01)
     N: int = Field(10, ge=1, le=500)
     T: float = Field(200.0, gt=0, description="s, period of the longest harmonic")
+
+    def label(self) -> str:
+        return leakage_label(super().label(), self.sigma, self.leakage)
 
     def general(self) -> AdaptiveConfig:
         return AdaptiveConfig(basis=({"kind": "fourier", "N": self.N, "T": self.T},), gamma=self.gamma, R=self.R,

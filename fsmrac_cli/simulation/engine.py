@@ -51,8 +51,10 @@ import numpy as np
 
 from .blocks import SLOTS, Block, Signal
 
-#: fastmath flags of the generated kernel; never nnan/ninf: the divergence checks need NaN
-FASTMATH = {"contract", "arcp", "nsz", "afn"}
+#: fastmath flags of the generated kernel: only FMA contraction, which is decided per expression, so
+#: the lanes of a batch and a run alone round alike ('reassoc' would let the compiler reorder sums
+#: differently in differently shaped code); never nnan/ninf: the divergence checks need NaN
+FASTMATH = {"contract"}
 
 #: engine wires usable in every template
 ENGINE_WIRES = {"h": "h", "dt": "dt", "n": "n", "k": "k", "j": "j", "r": "r", "n_begin": "n_begin", "run": "run"}
@@ -65,14 +67,15 @@ ENGINE_SIGNALS = (
 
 HELPERS = '''
 @njit(cache=True, inline="always")
-def table_value(t, table, n, inv_step):
-    """Linear interpolation of ``table`` (``n`` valid entries, step ``1 / inv_step``) at ``t``, held after the end.
+def table_value(t, table, n, step):
+    """Linear interpolation of ``table`` (``n`` valid entries, grid ``step``) at ``t``, held after the end;
+    the index computed as ExternalDisturbance.evaluate computes it (``t / step``).
 
     Written with early returns: this shape compiles to branch-light code.
     """
     if n == 0:
         return 0.0
-    x = t * inv_step
+    x = t / step
     i = int(x)
     if i >= n - 1:
         return table[n - 1]

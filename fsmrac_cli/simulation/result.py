@@ -30,6 +30,9 @@ SIGNALS: dict[str, tuple[str, str]] = {
     "adaptive_input": ("rad", "adaptive input uad = W' beta (0 without adaptation)"),
 }
 
+#: metric -> (units, long_name): what every run reports; the one list is in :mod:`.metrics`.
+from .metrics import METRICS  # noqa: E402
+
 
 @dataclass
 class SimulationResult:

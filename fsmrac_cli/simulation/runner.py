@@ -48,7 +48,7 @@ class Prepared:
             ("plant", self.plant.kernel_block()),
             ("act", self.actuator.kernel_block()),
             ("dist", DisturbanceBlock(self.disturbance)),
-            ("sens", SensorBlock(self.noise)),
+            ("sens", SensorBlock(self.noise, self.scenario.sample_time)),
             ("ref", self.law.reference),
             ("ctl", self.law.kernel_block()),
             ("met", MetricsBlock()),

@@ -26,8 +26,8 @@ class SensorBlock(Block):
     buffer (a vector state) in ``instant`` and publishes the delayed values.
     """
 
-    def __init__(self, noise) -> None:
-        self.noise = noise
+    def __init__(self, noise, sample_time: float) -> None:
+        self.noise, self.sample_time = noise, sample_time
 
     def params(self):
         return {"integrate": 1.0 if self.noise.integrate_angle else 0.0}
@@ -36,7 +36,7 @@ class SensorBlock(Block):
         return {"p_m": 0.0, "phi_m": 0.0, "noise_int": 0.0}
 
     def streams(self):
-        return {"nk": self.noise.stream()}
+        return {"nk": self.noise.stream(self.sample_time)}
 
     def code(self):
         return {"sample": (
@@ -72,7 +72,7 @@ class DisturbanceBlock(Block):
 
     def params(self):
         d = self.disturbance
-        return {"inv_step": 1.0 / d.table_step, "amp": float(d.sine_amplitude), "omega": float(d.sine_omega),
+        return {"step": float(d.table_step), "amp": float(d.sine_amplitude), "omega": float(d.sine_omega),
                 "phase": float(d.sine_phase)}
 
     def states(self):
@@ -90,11 +90,11 @@ class DisturbanceBlock(Block):
                 "{half_sin} = math.sin(0.5 * {omega} * {h})\n"
                 "{ss} = math.sin({omega} * ({n_begin} * {h}) + {phase})\n"
                 "{sc} = math.cos({omega} * ({n_begin} * {h}) + {phase})\n"
-                "{d_t} = table_value({n_begin} * {h}, {table}, {table_n}, {inv_step}) + {amp} * {ss}"
+                "{d_t} = table_value({n_begin} * {h}, {table}, {table_n}, {step}) + {amp} * {ss}"
             ),
             "step_pre": (
-                "{d_half} = table_value(({n} + 0.5) * {h}, {table}, {table_n}, {inv_step})\n"
-                "{d_next} = table_value(({n} + 1) * {h}, {table}, {table_n}, {inv_step})\n"
+                "{d_half} = table_value(({n} + 0.5) * {h}, {table}, {table_n}, {step})\n"
+                "{d_next} = table_value(({n} + 1) * {h}, {table}, {table_n}, {step})\n"
                 "if {amp} != 0.0:\n"
                 f"    {rotate}\n"
                 "    {d_half} += {amp} * {ss}\n"
