@@ -14,7 +14,7 @@ from __future__ import annotations
 from typing import Any, Literal
 
 import numpy as np
-from pydantic import Field, field_validator
+from pydantic import Field, PositiveFloat, field_validator
 
 from ..design.lyapunov import lyapunov_p
 from ..design.models import B_RIGID, adaptive_reference_model, with_angle_integral, zoh_discretise
@@ -55,7 +55,7 @@ class AdaptiveConfig(ComponentConfig):
     kind: Literal["adaptive"] = "adaptive"
     basis: tuple[Any, ...] = Field(("state",), validate_default=True, description="parts: state, fourier")
     gamma: float = Field(ge=0, description="learning rate, Gamma = gamma I")
-    R: tuple[float, float] = (1000.0, 0.01)
+    R: tuple[PositiveFloat, PositiveFloat] = Field((1000.0, 0.01), description="diag(R) of (3.9), positive definite")
     update: Any = Field({"kind": "sigma"}, validate_default=True, description="update rule: sigma")
 
     @field_validator("basis", mode="before")

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 from typing import Literal
 
-from pydantic import ConfigDict, Field
+from pydantic import ConfigDict, Field, PositiveFloat
 
 from ..schema import ComponentConfig
 from .adaptive import AdaptiveConfig, AdaptiveLaw, build_adaptive, leakage_label
@@ -24,7 +24,7 @@ class MracConfig(ComponentConfig):
     gamma: float = Field(10.0, ge=0, description="learning rate, Gamma = gamma I")
     sigma: float = Field(0.0, ge=0, description="sigma-modification (4.29)")
     leakage: Literal["gamma_sigma", "sigma"] = "gamma_sigma"
-    R: tuple[float, float] = (1000.0, 0.01)
+    R: tuple[PositiveFloat, PositiveFloat] = Field((1000.0, 0.01), description="diag(R) of (3.9), positive definite")
 
     def label(self) -> str:
         return leakage_label(super().label(), self.sigma, self.leakage)
