@@ -675,6 +675,8 @@ def _build_law(scenario: Scenario):
 def _finite(value) -> bool:
     import numpy as np
 
+    if value is None:  # an absent part (e.g. a law without a nominal part)
+        return True
     try:
         array = np.asarray(value, dtype=float)
     except (TypeError, ValueError):

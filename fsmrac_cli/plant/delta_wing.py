@@ -20,10 +20,11 @@ from dataclasses import dataclass
 from typing import Literal, Optional, Union
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
+from pydantic import Field, field_validator, model_validator
+from pydantic_core import PydanticCustomError
 
 from ..registry import Registry
-from ..schema import ComponentConfig, deg
+from ..schema import ComponentConfig, Section, _number_problem, deg
 from ..simulation.blocks import Block, Signal
 from .presets import PRESETS, THESIS_TERMS, THESIS_WEIGHTS
 
@@ -155,10 +156,9 @@ def wing_rock_moment(roll_rate, roll_angle, coefficients, terms=THESIS_TERMS):
     return evaluate_terms(terms, coefficients, roll_rate, roll_angle)
 
 
-class WingRockTerms(BaseModel):
+class WingRockTerms(Section):
     """``{terms: [phi, p, ...], weights: [...]}``: a wing-rock model in the basis-and-weights form."""
 
-    model_config = ConfigDict(extra="forbid", frozen=True)
     terms: tuple[str, ...]
     weights: tuple[float, ...]
 
@@ -194,6 +194,10 @@ class DeltaWingRollConfig(ComponentConfig):
     def _none_is_zeros(cls, value):
         if value is None or (isinstance(value, str) and value.lower() == "none"):
             return (0.0,) * 5
+        if isinstance(value, (list, tuple)):  # the thesis list: strict numbers like every section
+            problem = _number_problem(value, tuple[float, ...])
+            if isinstance(problem, str):
+                raise PydanticCustomError("number_strict", "input should be a number: {problem}", {"problem": problem})
         return value
 
     @field_validator("preset")
