@@ -17,7 +17,7 @@ from concurrent.futures.process import BrokenProcessPool
 from pathlib import Path
 from typing import Callable, Optional
 
-METRICS = ("rms_error_deg", "max_error_deg", "rms_aileron_deg", "rms_estimation_error", "final_weight_norm")
+from ..simulation.metrics import SUMMARY_METRICS as METRICS
 
 
 def warm_kernel() -> None:
