@@ -71,30 +71,35 @@ def load(path, overrides=None) -> Scenario:
 
 def to_dataset(run: dict):
     """An ``xarray.Dataset`` from a run in the form :func:`~fsmrac_cli.storage.read_result`
-    returns: every signal over ``time``, ``weights`` over ``(time, basis)`` with the
-    basis labels as coordinate, each metric as a 0-d variable (so runs concatenate
-    along a new dimension), and the run's attributes (status, diverged_at, ...)."""
+    returns: every recorded signal over ``time`` (units and long names as the run's
+    blocks declared them), ``weights`` over ``(time, basis)`` with the basis labels
+    as coordinate, each metric as a 0-d variable (so runs concatenate along a new
+    dimension), and the run's attributes (status, diverged_at, ...). A run stored
+    with ``output.traces: none`` gives the metrics alone."""
     import numpy as np
     import xarray as xr
 
     from .simulation.result import METRICS, SIGNALS
 
-    signals = run["signals"]
-    time_units, time_name = SIGNALS["time"]
-    coords = {"time": ("time", signals["time"], {"units": time_units, "long_name": time_name})}
-    data = {}
-    for name, (units, long_name) in SIGNALS.items():
-        if name != "time" and name in signals:
-            data[name] = ("time", signals[name], {"units": units, "long_name": long_name})
-    if run.get("weights") is not None:
+    signals = run.get("signals") or {}
+    info = {**SIGNALS, **(run.get("signal_info") or {})}
+    coords, data = {}, {}
+    if "time" in signals:
+        coords["time"] = ("time", signals["time"], dict(zip(("units", "long_name"), info["time"])))
+    for name, values in signals.items():
+        if name != "time":
+            units, long_name = info.get(name, ("", name))
+            data[name] = ("time", values, {"units": units, "long_name": long_name})
+    if run.get("weights") is not None and "time" in signals:
+        units, long_name = run.get("weights_info") or ("rad", "adaptive weights W")
         coords["basis"] = ("basis", list(run["basis"]), {"long_name": "basis function"})
-        data["weights"] = (("time", "basis"), run["weights"], {"units": "rad", "long_name": "adaptive weights W"})
+        data["weights"] = (("time", "basis"), run["weights"], {"units": units, "long_name": long_name})
     for name, value in run["metrics"].items():
         units, long_name = METRICS.get(name, ("", name))
         data[name] = ((), np.asarray(value), {"units": units, "long_name": long_name})
     attrs = {k: v for k, v in run["attrs"].items() if k in (
-        "name", "controller", "controller_label", "status", "diverged_at", "fsmrac_version", "output_dir",
-        "disturbance_seed", "noise_seed")}
+        "name", "controller", "controller_label", "status", "diverged_at", "divergence_reason", "fsmrac_version",
+        "output_dir", "disturbance_seed", "noise_seed")}
     attrs["config"] = run["config"]
     return xr.Dataset(data, coords=coords, attrs=attrs)
 
@@ -119,11 +124,14 @@ def simulate(scenario, overrides=None, progress: Optional[Callable[[float], None
         raise ValueError("overrides apply to a scenario file; for a Scenario use scenario.model_copy(update=...)")
     result = run(scenario, progress=progress)
     return to_dataset({
-        "signals": result.signals, "weights": result.weights, "basis": list(result.basis_labels),
+        "signals": result.signals, "signal_info": getattr(result, "signal_info", None),
+        "weights": result.weights, "weights_info": getattr(result, "weights_info", None),
+        "basis": list(result.basis_labels),
         "metrics": result.metrics, "config": scenario.to_yaml(),
         "attrs": {"name": scenario.name, "controller": scenario.controller.kind,
                   "controller_label": component_words(scenario.controller), "status": result.status,
                   "diverged_at": float("nan") if result.diverged_at is None else float(result.diverged_at),
+                  "divergence_reason": getattr(result, "divergence_reason", ""),
                   "fsmrac_version": __version__, **scenario.seeds()},
     })
 

@@ -176,11 +176,15 @@ def basis_groups(labels: Sequence[str]) -> list[tuple[str, list[int]]]:
     group (a state basis). Returns ``(title, indices)`` in label order."""
     groups: dict[str, list[int]] = {}
     for i, label in enumerate(labels):
-        match = re.fullmatch(r"([A-Za-z]+)(\d+)", label)
+        indexed = re.fullmatch(r"([A-Za-z]+)(\d+)", label)
+        called = re.fullmatch(r"([A-Za-z]+)\(.*\)", label)
         if label == "1":
             key = "bias 1"
-        elif match:
-            key = f"{match.group(1)} k ω₀ t"
+        elif indexed:
+            stem = indexed.group(1)
+            key = f"{stem} k ω₀ t" if stem in ("cos", "sin") else f"{stem} k"
+        elif called:
+            key = f"{called.group(1)} basis"  # rbf(c1,c2): one group per kind of term
         else:
             key = "state basis"
         groups.setdefault(key, []).append(i)
@@ -190,6 +194,8 @@ def basis_groups(labels: Sequence[str]) -> list[tuple[str, list[int]]]:
 def plot_result(result, directory: Path, stem: str) -> list[Path]:
     """The figures of one run (roll angle, tracking error, aileron, disturbance and,
     for adaptive laws, weights); returns the files written."""
+    if not result.signals or "time" not in result.signals:  # output.traces: none
+        return []
     plt = _pyplot()
     s, weights = _thin(result.signals, result.weights)
     t = s["time"]

@@ -192,18 +192,28 @@ def write_result(result, path: Path, attrs: Optional[dict] = None) -> Path:
     return path
 
 
+def _text(value) -> str:
+    return value.decode() if isinstance(value, bytes) else str(value)
+
+
 def read_result(path: Path) -> dict:
-    """Read a run file back: ``{"attrs", "config", "signals", "weights", "basis", "metrics"}``."""
+    """Read a run file back: ``{"attrs", "config", "signals", "signal_info", "weights",
+    "weights_info", "basis", "metrics"}`` (``signal_info``: name -> (units, long_name))."""
     import h5py
 
     with h5py.File(path, "r") as f:
         group = f["signals"] if "signals" in f else {}
         signals = {name: group[name][()] for name in group if name not in ("weights", "basis")}
+        info = {name: (_text(group[name].attrs.get("units", "")), _text(group[name].attrs.get("long_name", name)))
+                for name in signals}
         return {
             "attrs": {k: (v.decode() if isinstance(v, bytes) else v) for k, v in f.attrs.items()},
             "config": f["config"][()].decode() if isinstance(f["config"][()], bytes) else f["config"][()],
             "signals": signals,
             "weights": group["weights"][()] if "weights" in group else None,
+            "signal_info": info,
+            "weights_info": ((_text(group["weights"].attrs.get("units", "")),
+                              _text(group["weights"].attrs.get("long_name", "weights"))) if "weights" in group else None),
             "basis": [b.decode() if isinstance(b, bytes) else str(b) for b in group["basis"][()]] if "basis" in group else [],
             "metrics": {k: (int(v) if isinstance(v, np.integer) else float(v)) for k, v in f["metrics"].attrs.items()},
         }

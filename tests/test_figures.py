@@ -381,3 +381,20 @@ def test_reproduction_own_figures(runs, tmp_path):
         _signal_plot(files, "gust", tmp_path / "fig_4_12.png", "gusts", "gust δ_ex, equivalent aileron (deg)")
     reports = [look(fig, unitless=("reference roll angle per unit command",)) for _, fig in figures]
     assert reports[1]["legend"] == ["fs", "mfc"]
+
+
+def test_basis_groups_follow_the_labels():
+    from fsmrac_cli.plotting import basis_groups
+
+    labels = ("1", "cos1", "cos2", "sin1", "sin2", "phi", "p", "rbf(0,0)", "rbf(0,1)")
+    assert basis_groups(labels) == [("bias 1", [0]), ("cos k ω₀ t", [1, 2]), ("sin k ω₀ t", [3, 4]),
+                                    ("state basis", [5, 6]), ("rbf basis", [7, 8])]
+
+
+def test_metrics_only_runs_draw_nothing_and_give_metrics(tmp_path):
+    from fsmrac_cli import api
+
+    result = simulate(make(duration=0.5, output={"traces": "none", "plots": False}))
+    assert result.plot(tmp_path, "none") == [] and list(tmp_path.iterdir()) == []
+    ds = api.to_dataset(read_result(result.save(tmp_path / "none.h5")))
+    assert "time" not in ds.dims and float(ds.rms_error_deg) == result.metrics["rms_error_deg"]
