@@ -645,6 +645,32 @@ def reproduce(
     typer.echo(f"wrote {path}")
 
 
+study_app = typer.Typer(no_args_is_help=True, rich_markup_mode=None,
+                        help="Studies beyond the thesis, each writing a report under results/.")
+app.add_typer(study_app, name="study")
+
+
+@study_app.command("laws")
+def study_laws(
+    out: Annotated[Path, typer.Option("--out", metavar="DIR", help="Report directory.")] = Path("results/laws"),
+    tune: Annotated[bool, typer.Option("--tune", help="Also rerun the gain-tuning sweeps (their table goes into LAWS.md).")] = False,
+    quick: Annotated[bool, typer.Option("--quick", help="Step, sine and wing-rock runs only (no Monte Carlo, no robustness sweeps).")] = False,
+    workers: Annotated[Optional[int], typer.Option("--workers", min=1, metavar="N", help="Worker processes (default: all cores).")] = None,
+    no_progress: NoProgress = False,
+) -> None:
+    """Every law of configs/laws/ on the challenging case (step, sine, Monte Carlo, wing rock only, actuator and
+    sample-time sweeps): results/laws/LAWS.md with tables and figures."""
+    from .errors import OutputError
+    from .studies.laws import study_laws as run_study
+
+    log = (lambda message: None) if no_progress else (lambda message: typer.echo(message, err=True))
+    try:
+        path = run_study(out, workers=workers, quick=quick, tune_gains=tune, log=log)
+    except OutputError as exc:
+        _fail(str(exc))
+    typer.echo(f"wrote {path}")
+
+
 @app.command("list")
 def list_components(
     family: Annotated[Optional[str], typer.Argument(metavar="FAMILY", help="A component family: plant, actuator, command, disturbance, noise, controller, or one a registry adds (default: all).")] = None,

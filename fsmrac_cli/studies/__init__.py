@@ -1,0 +1,1 @@
+"""Studies beyond the thesis (``fsmrac study ...``)."""
