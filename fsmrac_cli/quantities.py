@@ -126,7 +126,7 @@ def key_quantity(key: str, scenario=None) -> Quantity:
             return field_quantity(model, parts[1], section=parts[0].replace("_", " "), key=key)
     except KeyError:
         pass
-    return Quantity(key, key.replace("_", " "))
+    return Quantity(key, key.replace(".", " ").replace("_", " "))
 
 
 def signal_quantity(name: str) -> Quantity:
@@ -138,7 +138,7 @@ def signal_quantity(name: str) -> Quantity:
 
 
 def metric_quantity(name: str) -> Quantity:
-    """A run metric from :data:`~fsmrac_cli.simulation.result.METRICS`."""
+    """A run metric from the declared list (:data:`~fsmrac_cli.simulation.result.METRICS`)."""
     from .simulation.result import METRICS
 
     units, long_name = METRICS.get(name, ("", name.replace("_", " ")))

@@ -77,6 +77,15 @@ def look(fig, unitless: tuple = ()) -> dict:
                 v = path.vertices[np.all(np.isfinite(path.vertices), axis=1)]
                 if len(v):
                     assert v[:, 1].min() >= y0 - 1e-9 * abs(y0) and v[:, 1].max() <= y1 + 1e-9 * abs(y1)
+        # tick labels never run into each other
+        for axis in (ax.xaxis, ax.yaxis):
+            low, high = sorted(axis.get_view_interval())
+            boxes_ = [t.label1.get_window_extent(renderer) for t in axis.get_major_ticks() + axis.get_minor_ticks()
+                      if t.label1.get_visible() and t.label1.get_text() and low <= t.get_loc() <= high]
+            for i, a in enumerate(boxes_):
+                for b in boxes_[i + 1:]:
+                    overlap = min(a.x1, b.x1) - max(a.x0, b.x0), min(a.y1, b.y1) - max(a.y0, b.y0)
+                    assert min(overlap) <= 0.5, f"tick labels overlap on {ax.get_xlabel() or ax.get_ylabel()!r}"
         # plain tick labels on log axes
         for axis, scale in ((ax.xaxis, ax.get_xscale()), (ax.yaxis, ax.get_yscale())):
             if scale == "log":
@@ -107,8 +116,10 @@ def runs(tmp_path_factory):
     out = {}
     for name, controller in (("fs", {"kind": "fsmrac", "leakage": "sigma"}), ("mfc", {"kind": "mfc"}),
                              ("mrac", {"kind": "mrac"}), ("as_written", {"kind": "fsmrac", "leakage": "gamma_sigma"})):
+        # the as-written run is let grow until |roll angle| passes 180 deg (no aileron/rate bound)
         result = simulate(make(name=name, duration=4.0, controller=controller,
-                               command={"kind": "step_sequence", "amplitude_deg": 5.0, "period": 4.0}))
+                               command={"kind": "step_sequence", "amplitude_deg": 5.0, "period": 4.0},
+                               simulation={"max_aileron_deg": 1e12, "max_roll_rate_deg_s": 1e12}))
         out[name] = (result, result.save(directory / f"{name}.h5"))
     assert out["as_written"][0].status == "diverged" and out["fs"][0].ok
     return directory, out
@@ -243,6 +254,16 @@ def test_sweep_figures(tmp_path):
     assert mapped["xlabels"] == ["actuator $ω_{c}$ (rad/s)"] * 2 and mapped["ylabels"] == ["sample time (ms)"] * 2
 
 
+def test_many_axis_values_keep_their_tick_labels_apart(tmp_path):
+    values = (12.57, 18.85, 25.13, 31.42, 37.7, 50.27, 62.83, 94.25, 125.66)
+    rows = [{"point": {"actuator.omega": w}, "labels": {"actuator.omega": f"{w:g}"}, "words": {}, "seed": None,
+             "status": "ok", "rms_error_deg": 1.0 + 0.01 * w} for w in values]
+    with recording() as figures:
+        plot_sweep(rows, [Axis("actuator.omega", values)], tmp_path, scenario=make())
+    (_, fig), = figures
+    look(fig)
+
+
 def test_bands_only_with_enough_seeds(tmp_path):
     rows, axes = _rows(6, diverge=False)
     rows = [r for r in rows if r["point"].pop("sample_time") == 1e-4]
@@ -263,9 +284,36 @@ def test_groups_figure(tmp_path):
     (_, fig), = figures
     report = look(fig, unitless=("controller",))
     assert report["xlabels"] == ["controller"]
-    assert f"{FS}: mean, 95 % interval" in report["legend"]
-    assert "MFC: 6 of 6 runs diverged or failed" in report["legend"]
-    assert [t.get_text() for t in _data_axes(fig)[0].get_xticklabels()] == ["MFC", FS]
+    assert report["legend"] == ["MFC", FS, "mean, 95 % interval", "single runs (n = 0–6 runs)",
+                                "diverged or failed (count/runs)"]
+    ax = _data_axes(fig)[0]
+    assert [t.get_text() for t in ax.get_xticklabels()] == ["MFC", FS]
+    assert [t.get_text() for t in ax.texts] == ["6/6"]  # all six MFC runs diverged
+
+
+def test_two_categorical_axes_side_by_side(tmp_path):
+    rows = []
+    for severity in ("light", "moderate", "severe"):
+        for controller, words in (({"kind": "mfc"}, "MFC"), ({"kind": "fsmrac", "leakage": "sigma"}, FS)):
+            for seed in range(4):
+                rows.append({"point": {"disturbance.severity": severity, "controller": controller},
+                             "labels": {"disturbance.severity": severity, "controller": controller["kind"]},
+                             "words": {"controller": words}, "seed": seed, "status": "ok",
+                             "rms_error_deg": 0.1 + seed * 0.01 + (0.5 if words == "MFC" else 0.0)})
+    axes = [Axis("disturbance.severity", ("light", "moderate", "severe")),
+            Axis("controller", ({"kind": "mfc"}, {"kind": "fsmrac", "leakage": "sigma"}))]
+    with recording() as figures:
+        plot_sweep(rows, axes, tmp_path, scenario=make())
+    (_, fig), = figures
+    report = look(fig, unitless=("disturbance severity",))
+    ax = _data_axes(fig)[0]
+    assert [t.get_text() for t in ax.get_xticklabels()] == ["light", "moderate", "severe"]
+    assert report["legend"][:2] == ["MFC", FS] and "mean (interval from n = 5)" in report["legend"]
+    means = [line for line in ax.get_lines() if line.get_marker() == "o"]
+    assert len(means) == 6 and {line.get_color() for line in means} == {controller_color("MFC"), controller_color(FS)}
+    # side by side: MFC left of FS-MRAC in every category
+    xs = sorted((float(line.get_xdata()[0]), line.get_color()) for line in means)
+    assert [c for _, c in xs] == [controller_color("MFC"), controller_color(FS)] * 3
 
 
 def test_analysis_figures(tmp_path):

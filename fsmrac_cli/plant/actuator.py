@@ -5,6 +5,7 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Literal
 
@@ -13,6 +14,7 @@ from pydantic import Field
 
 from ..registry import Registry
 from ..schema import ComponentConfig
+from ..simulation.blocks import Block, Signal
 
 
 @dataclass(frozen=True)
@@ -27,6 +29,36 @@ class ActuatorModel:
         w, z = self.omega, self.zeta
         return np.array([[0.0, 1.0], [-w * w, -2.0 * z * w]]), np.array([[0.0], [w * w]])
 
+    def kernel_block(self) -> "ActuatorBlock":
+        return ActuatorBlock(self)
+
+
+class ActuatorBlock(Block):
+    """Compiled side of (2.6): states ``u`` (rad), ``du`` (rad/s); output ``ail = u``.
+
+    A limited or delayed actuator is another block with the same wires
+    (``ail``, ``ail_rate``): e.g. ``ail = min(max(u, -lim), lim)``.
+    """
+
+    def __init__(self, model: ActuatorModel) -> None:
+        self.model = model
+
+    def params(self):
+        w, z = self.model.omega, self.model.zeta
+        return {"w2": w * w, "two_zw": 2.0 * z * w}
+
+    def states(self):
+        return {"u": 0.0, "du": 0.0}
+
+    def derivatives(self):
+        return {"u": "{du}", "du": "{w2} * ({uc} - {u}) - {two_zw} * {du}"}
+
+    def outputs(self):
+        return {"ail": "{u}", "ail_rate": "{du}"}
+
+    def signals(self):
+        return (Signal("aileron", "rad", "actuated aileron u", "{u}", 9),)
+
 
 class SecondOrderActuatorConfig(ComponentConfig):
     """``actuator: {kind: second_order, omega: 50.0, zeta: 0.7}`` (rad/s, -)."""
@@ -35,6 +67,16 @@ class SecondOrderActuatorConfig(ComponentConfig):
     omega: float = Field(50.0, gt=0, description="rad/s, natural frequency",
                          json_schema_extra={"units": "rad/s", "symbol": "ω_c"})
     zeta: float = Field(0.7, gt=0, description="damping ratio", json_schema_extra={"units": "1", "symbol": "ζ_c"})
+
+    def preflight(self, scenario) -> list[str]:
+        """Classic RK4 is stable on a real pole only for |lambda h| < 2.78: the fastest pole
+        of (2.6), ``omega (zeta + sqrt(zeta^2 - 1))`` (or ``omega`` if underdamped), must allow the plant step."""
+        fastest = self.omega * (self.zeta + math.sqrt((self.zeta - 1.0) * (self.zeta + 1.0)) if self.zeta > 1.0 else 1.0)
+        if not fastest * scenario.plant_step < 2.5:
+            return [f"omega: the actuator's fastest pole ({fastest:.4g} rad/s, omega and zeta) times plant_step "
+                    f"({scenario.plant_step:g} s) is {fastest * scenario.plant_step:.3g}, beyond RK4's stable 2.5; "
+                    f"fix: lower actuator.omega or actuator.zeta, or plant_step below {2.5 / fastest:.3g} s"]
+        return []
 
 
 def build_second_order(config: SecondOrderActuatorConfig) -> ActuatorModel:
