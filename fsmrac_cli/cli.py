@@ -507,6 +507,11 @@ def analyze(
 
     if design_law(scenario).adaptive:
         report["adaptive_loop_linearised"] = stability.adaptive_loop_analysis(scenario)
+    from .analysis.l1_margin import l1_analysis
+
+    l1 = l1_analysis(scenario)
+    if l1 is not None:
+        report["l1_delay_margin"] = l1
     if run_file is not None:
         from .analysis.bounds import lyapunov_bounds
 

@@ -85,7 +85,7 @@ def test_unknown_component_suggests(tmp_path):
     message = _error(tmp_path, "name: x\ncontroller: {kind: fsmarc}\n")
     assert message == (
         f"{tmp_path / 'bad.yaml'}: controller.kind: unknown controller kind 'fsmarc'; did you mean 'fsmrac'? "
-        "known kinds: adaptive, fsmrac, mfc, mrac. Fix: use one of the known kinds."
+        "known kinds: adaptive, fsmrac, l1, mfc, mrac. Fix: use one of the known kinds."
     )
 
 
@@ -136,7 +136,7 @@ def test_missing_controller(tmp_path):
     message = _error(tmp_path, "name: x\n")
     assert message == (
         f"{tmp_path / 'bad.yaml'}: controller: missing. Fix: add a 'controller:' section with a kind, "
-        "one of adaptive, fsmrac, mfc, mrac."
+        "one of adaptive, fsmrac, l1, mfc, mrac."
     )
 
 

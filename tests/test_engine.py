@@ -102,8 +102,8 @@ def test_combined_basis_concatenates_parts():
 
 
 def test_unknown_basis_part_is_a_config_error():
-    with pytest.raises(ConfigError, match=r"basis\[1\]: unknown basis kind 'rbf'"):
-        make(controller={"kind": "adaptive", "basis": ["state", "rbf"], "gamma": 1.0})
+    with pytest.raises(ConfigError, match=r"basis\[1\]: unknown basis kind 'wavelet'"):
+        make(controller={"kind": "adaptive", "basis": ["state", "wavelet"], "gamma": 1.0})
 
 
 # -- batches --------------------------------------------------------------------------

@@ -11,7 +11,7 @@ update rule (:mod:`.updates`)::
 
 from __future__ import annotations
 
-from typing import Any, Literal
+from typing import Any, Literal, Optional
 
 import numpy as np
 from pydantic import Field, PositiveFloat, field_validator
@@ -22,6 +22,8 @@ from ..schema import ComponentConfig
 from ..simulation.blocks import Bound
 from .bases import BASES
 from .base import CONTROLLERS, ControllerLaw, DesignContext, LinearNominal, ReferenceModel, matrix_report
+from .hedging import Hedging, HedgingConfig
+from .nominal import NOMINALS
 from .updates import UPDATES
 
 
@@ -53,10 +55,13 @@ class AdaptiveConfig(ComponentConfig):
     """``controller: {kind: adaptive, basis: [...], gamma, R, update: {...}}``."""
 
     kind: Literal["adaptive"] = "adaptive"
-    basis: tuple[Any, ...] = Field(("state",), validate_default=True, description="parts: state, fourier")
+    basis: tuple[Any, ...] = Field(("state",), validate_default=True, description="parts: state, fourier, bias, rbf")
     gamma: float = Field(ge=0, description="learning rate, Gamma = gamma I")
     R: tuple[PositiveFloat, PositiveFloat] = Field((1000.0, 0.01), description="diag(R) of (3.9), positive definite")
-    update: Any = Field({"kind": "sigma"}, validate_default=True, description="update rule: sigma")
+    update: Any = Field({"kind": "sigma"}, validate_default=True,
+                        description="update rule: sigma, e_modification, projection, dead_zone, concurrent_learning")
+    nominal: Any = Field({"kind": "ackermann"}, validate_default=True, description="nominal law: ackermann, pd_inversion")
+    hedging: Optional[HedgingConfig] = Field(None, description="pseudo-control hedging (absent: none)")
 
     @field_validator("basis", mode="before")
     @classmethod
@@ -71,6 +76,11 @@ class AdaptiveConfig(ComponentConfig):
     @classmethod
     def _update(cls, value):
         return _component(UPDATES, value, "update", default_kind="sigma")
+
+    @field_validator("nominal", mode="before")
+    @classmethod
+    def _nominal(cls, value):
+        return _component(NOMINALS, value, "nominal", default_kind="ackermann")
 
     def general(self) -> "AdaptiveConfig":
         return self
@@ -101,6 +111,7 @@ class AdaptiveLaw(ControllerLaw):
             part.offset = offset
             offset += part.size
         self.update = update
+        update.n_basis = offset
         self.pb = np.asarray(pb, dtype=float)
         self.gamma = float(gamma)
         self.r_diag = tuple(r_diag)
@@ -141,8 +152,11 @@ class AdaptiveLaw(ControllerLaw):
     def code(self):
         return {"sample": "{s} = ({p_m} - {z}[0]) * {pb0} + ({phi_m} - {z}[1]) * {pb1}\n{uad} = 0.0"}
 
+    #: parts between the nominal part and the basis (pseudo-control hedging, :mod:`.hedging`)
+    modifiers: tuple = ()
+
     def parts(self):
-        return [self.nominal, *self.basis_parts, self.update]
+        return [self.nominal, *self.modifiers, *self.basis_parts, self.update]
 
     def provides(self):
         return {**super().provides(), "W": "W", "beta": "beta", "s": "s", "wn2": "wn2"}
@@ -156,11 +170,9 @@ class AdaptiveLaw(ControllerLaw):
 
 def build_adaptive(config: AdaptiveConfig, context: DesignContext, kind: str = "adaptive") -> AdaptiveLaw:
     """Nominal law (3.19), reference model (3.5), ``P`` (3.9), basis parts and update rule."""
-    if min(config.R) <= 0:
-        raise ValueError("R must be positive definite")
     reference = adaptive_reference_model(context.reference_omega, context.reference_zeta)
-    p = lyapunov_p(reference.Ar, np.diag(config.R))
-    pb = (p @ B_RIGID)[:, 0]
+    design = NOMINALS.get(config.nominal.kind).build(config.nominal, reference, config.R)
+    p, pb = design.P, design.PB
     a_aug, b_aug = with_angle_integral(reference.Ar, reference.Br)
     ref_a, ref_b = zoh_discretise(a_aug, b_aug, context.plant_step)
     update = UPDATES.get(config.update.kind).build(config.update, config.gamma, context.sample_time)
@@ -170,11 +182,14 @@ def build_adaptive(config: AdaptiveConfig, context: DesignContext, kind: str = "
         Kr=reference.Kr, Ar=reference.Ar, Br=reference.Br, P=p, PB=pb,
         reference_input_gain=float(kr[1]),
         leakage_rate=float(getattr(update, "rate", float("nan"))),
+        **design.report, **getattr(update, "report", {}),
     )
-    # Kr H: the thesis's "0.26 r" in (3.21) is a typo for 0.16
-    nominal = LinearNominal([kr[0], kr[1], 0.0, 0.0], np.zeros(3), 0.0, float(kr[1]))
-    return AdaptiveLaw(kind, ReferenceModel(ref_a, ref_b[:, 0]), nominal, parts, update, pb, config.gamma,
-                       config.R, report)
+    nominal = design.block
+    law = AdaptiveLaw(kind, ReferenceModel(ref_a, ref_b[:, 0]), nominal, parts, update, pb, config.gamma,
+                      config.R, report)
+    if config.hedging is not None:
+        law.modifiers = (Hedging(config.hedging, reference.Ar, reference.Br, pb, nominal.k_ref, context.plant_step),)
+    return law
 
 
 CONTROLLERS.register("adaptive", AdaptiveConfig, build_adaptive,

@@ -145,7 +145,7 @@ class ControllerLaw(Block):
 
     # -- block ----------------------------------------------------------------
     def states(self):
-        return {"uc": 0.0, "uad": 0.0}
+        return {"uc": 0.0, "uad": 0.0, "wn2": 0.0}
 
     def parts(self):
         return [self.nominal] if self.nominal is not None else []
@@ -154,7 +154,7 @@ class ControllerLaw(Block):
         return "{uc} = {u_nom} - {uad}"
 
     def provides(self):
-        return {"uc": "uc", "uad": "uad"}
+        return {"uc": "uc", "uad": "uad", "wn2": "wn2"}
 
     def signals(self):
         return (

@@ -163,6 +163,11 @@ class Block:
         """``(state name, labels, units, long name)`` or None."""
         return None
 
+    def helpers(self) -> str:
+        """Source of compiled helper functions the templates call (module level of the kernel;
+        ``math``, ``np`` and ``njit`` are in scope), or "". Equal texts are emitted once."""
+        return ""
+
     def structure(self) -> tuple:
         """What, besides the templates, the compiled code depends on (default: nothing)."""
         return ()

@@ -18,12 +18,15 @@ METRICS: dict[str, tuple[str, str]] = {
     "rms_aileron_deg": ("deg", "RMS aileron u"),
     "rms_estimation_error": ("rad", "RMS of uad − matched disturbance (equivalent aileron); NaN without adaptation"),
     "final_weight_norm": ("rad", "final ‖W‖; NaN without weights"),
+    "max_aileron_deg": ("deg", "max |aileron u|"),
+    "max_weight_norm": ("rad", "max ‖W‖ over the run (every controller sample); NaN without weights"),
     "steps": ("1", "plant steps simulated (an integer)"),
 }
 #: the float-valued metrics (what sweeps summarise and expectations may bound)
 SUMMARY_METRICS = tuple(name for name in METRICS if name != "steps")
 
-ACCUMULATORS = ("sum_sq_error", "max_abs_error", "sum_sq_aileron", "sum_sq_estimation", "count")
+ACCUMULATORS = ("sum_sq_error", "max_abs_error", "sum_sq_aileron", "sum_sq_estimation", "count", "max_abs_aileron",
+                "max_w2")
 
 
 def metrics_from(acc: dict[str, float], weights: np.ndarray | None, adaptive: bool) -> dict[str, float]:
@@ -36,5 +39,8 @@ def metrics_from(acc: dict[str, float], weights: np.ndarray | None, adaptive: bo
         "rms_aileron_deg": math.sqrt(acc["sum_sq_aileron"] / count) * to_deg,
         "rms_estimation_error": math.sqrt(acc["sum_sq_estimation"] / count) if adaptive else float("nan"),
         "final_weight_norm": float(np.linalg.norm(weights)) if adaptive and weights is not None else float("nan"),
+        "max_aileron_deg": acc.get("max_abs_aileron", float("nan")) * to_deg,
+        "max_weight_norm": math.sqrt(acc["max_w2"]) if adaptive and weights is not None and "max_w2" in acc
+        else float("nan"),
         "steps": int(acc["count"]),
     }

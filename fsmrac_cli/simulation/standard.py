@@ -132,7 +132,11 @@ class MetricsBlock(Block):
             "{sum_sq_aileron} += {ail} * {ail}\n"
             "{estimation} = {uad} - ({delta} + {d_t})\n"
             "{sum_sq_estimation} += {estimation} * {estimation}\n"
-            "{count} += 1.0"
+            "{count} += 1.0\n"
+            "if abs({ail}) > {max_abs_aileron}:\n"
+            "    {max_abs_aileron} = abs({ail})\n"
+            "if {wn2} > {max_w2}:\n"
+            "    {max_w2} = {wn2}"
         )}
 
 
