@@ -526,6 +526,11 @@ def analyze(
 
     if design_law(scenario).adaptive:
         report["adaptive_loop_linearised"] = stability.adaptive_loop_analysis(scenario)
+    from .analysis.l1_margin import l1_analysis
+
+    l1 = l1_analysis(scenario)
+    if l1 is not None:
+        report["l1_delay_margin"] = l1
     if run_file is not None:
         from .analysis.bounds import lyapunov_bounds
 
@@ -742,6 +747,32 @@ def reproduce(
         _fail(str(exc))
     rows = [[s.figure, c.verdict, c.text[:90]] for s in sections for c in s.claims]
     _metrics_table("verdicts", ["figure", "verdict", "claim"], rows)
+    typer.echo(f"wrote {path}")
+
+
+study_app = typer.Typer(no_args_is_help=True, rich_markup_mode=None,
+                        help="Studies beyond the thesis, each writing a report under results/.")
+app.add_typer(study_app, name="study")
+
+
+@study_app.command("laws")
+def study_laws(
+    out: Annotated[Path, typer.Option("--out", metavar="DIR", help="Report directory.")] = Path("results/laws"),
+    tune: Annotated[bool, typer.Option("--tune", help="Also rerun the gain-tuning sweeps (their table goes into LAWS.md).")] = False,
+    quick: Annotated[bool, typer.Option("--quick", help="Step, sine and wing-rock runs only (no Monte Carlo, no robustness sweeps).")] = False,
+    workers: Annotated[Optional[int], typer.Option("--workers", min=1, metavar="N", help="Worker processes (default: all cores).")] = None,
+    no_progress: NoProgress = False,
+) -> None:
+    """Every law of configs/laws/ on the challenging case (step, sine, Monte Carlo, wing rock only, actuator and
+    sample-time sweeps): results/laws/LAWS.md with tables and figures."""
+    from .errors import OutputError
+    from .studies.laws import study_laws as run_study
+
+    log = (lambda message: None) if no_progress else (lambda message: typer.echo(message, err=True))
+    try:
+        path = run_study(out, workers=workers, quick=quick, tune_gains=tune, log=log)
+    except OutputError as exc:
+        _fail(str(exc))
     typer.echo(f"wrote {path}")
 
 
