@@ -18,7 +18,7 @@ from fsmrac_cli.sweep.spec import Axis
 from conftest import make
 
 FS = "FS-MRAC (σ leakage)"
-UNITS = re.compile(r"\((1|deg|rad|rad/s|ms|s|dB|dB re 1 s²|rad per unit of β)\)")
+UNITS = re.compile(r"\((1|deg|rad|rad/s|Hz|ms|s|dB|dB re 1 s²|rad per unit of β)\)")
 #: axis labels of categories or dimensionless ratios, in the figures that have them
 UNITLESS = ("controller", "gust shape", "reference roll angle per unit command", "disturbance severity")
 
@@ -398,3 +398,29 @@ def test_metrics_only_runs_draw_nothing_and_give_metrics(tmp_path):
     assert result.plot(tmp_path, "none") == [] and list(tmp_path.iterdir()) == []
     ds = api.to_dataset(read_result(result.save(tmp_path / "none.h5")))
     assert "time" not in ds.dims and float(ds.rms_error_deg) == result.metrics["rms_error_deg"]
+
+
+def test_law_study_figures(runs, tmp_path):
+    from fsmrac_cli.studies.laws import ACTUATOR_OMEGA, LAWS, SAMPLE_TIMES, plot_figures
+
+    _, out = runs
+    laws = ["mfc", "mrac", "fsmrac", "mrac_emod"]
+    results = {}
+    for i, law in enumerate(laws):
+        name = {"mfc": "mfc", "mrac": "mrac", "fsmrac": "fs", "mrac_emod": "as_written"}[law]
+        results[law] = {
+            "step": [{"file": str(out[name][1])}],
+            "actuator": [{"point": {"actuator.omega": w}, "status": "ok" if w > 10 or i else "diverged",
+                          "rms_error_deg": 0.5 + i + 1.0 / w} for w in ACTUATOR_OMEGA],
+            "sample_time": [{"point": {"sample_time": h}, "status": "ok" if h < 0.02 else "diverged",
+                             "rms_error_deg": 0.1 * (i + 1) * (1 + 10 * h)} for h in SAMPLE_TIMES],
+        }
+    table = [{"label": LAWS[law], "monte_carlo_rms_error_deg": (0.2 * (i + 1), 0.05)} for i, law in enumerate(laws)]
+    with recording() as figures:
+        plot_figures(results, table, tmp_path)
+    assert sorted(p.name for p, _ in figures) == ["laws_actuator.png", "laws_monte_carlo.png", "laws_sample_time.png",
+                                                  "laws_step.png"]
+    reports = {p.name: look(fig, unitless=("law",)) for p, fig in figures}
+    assert any("diverged at" in t for t in reports["laws_step.png"]["legend"])
+    assert "✕ at the bottom: diverged (law's colour)" in reports["laws_sample_time.png"]["legend"]
+    assert reports["laws_sample_time.png"]["xlabels"] == ["sample time (ms)"]

@@ -352,36 +352,59 @@ def tuning_markdown(tuning: list[dict]) -> str:
     return "\n".join(lines) + ("\n\n" + "\n".join(notes) if notes else "")
 
 
-def _style(i: int) -> tuple:
-    """A colour and line style per law (more laws than one palette has colours)."""
-    colours = ("tab:brown", "tab:cyan", "tab:purple", "tab:green", "tab:red", "tab:olive", "tab:pink",
-               "tab:orange", "tab:gray", "navy", "gold", "lime")
-    return colours[i % len(colours)], ("-", "--", ":", "-.")[(i // len(colours)) % 4]
+def _style(label: str, used: dict) -> tuple:
+    """The law's report colour (:func:`fsmrac_cli.plotting.controller_color`) and a line
+    style that tells apart laws whose colours coincide."""
+    from ..plotting import controller_color
+
+    color = controller_color(label)
+    style = ("-", "--", ":", "-.")[used.get(color, 0) % 4]
+    used[color] = used.get(color, 0) + 1
+    return color, style
 
 
 def _overlay(runs: list[tuple[str, dict]], path: Path, title: str) -> Path:
-    """Roll-angle error of every law against time (the overlay of roll angles is unreadable at 11 laws)."""
-    from ..plotting import DEG, _pyplot, _save, _thin
+    """Roll-angle error of every law against time (the overlay of roll angles is unreadable at 11 laws).
+    A diverged law is drawn until it leaves the range of the others and marked there."""
+    from ..plotting import (DEG, DIVERGED_COLOR, _clip_run, _held_command, _pyplot, _save, _thin, legend_outside,
+                            math_label)
 
     plt = _pyplot()
     fig, axes = plt.subplots(2, 1, figsize=(10, 6.4), layout="constrained", sharex=True)
     first = _thin(runs[0][1]["signals"])[0]
-    axes[0].plot(first["time"], first["command"] * DEG, color="black", lw=1, label="command r")
-    axes[0].plot(first["time"], first["reference_roll_angle"] * DEG, color="tab:blue", lw=1.8, label="reference model")
-    for i, (label, run) in enumerate(runs):
+    tc, command = _held_command(first["time"], first["command"] * DEG)
+    axes[0].plot(tc, command, color="black", lw=1, drawstyle="steps-post", label="command r")
+    axes[0].plot(first["time"], first["reference_roll_angle"] * DEG, color="tab:blue", lw=1.8,
+                 label="reference model $φ_{r}$")
+    kept = [_thin(run["signals"])[0] for _, run in runs if run["attrs"].get("status", "ok") == "ok"] or [first]
+    ranges = []
+    for k, (name, f) in enumerate((("roll", lambda g: g["roll_angle"]),
+                                   ("error", lambda g: g["roll_angle"] - g["reference_roll_angle"]))):
+        values = np.concatenate([f(g) * DEG for g in kept] + ([first["command"] * DEG] if k == 0 else []))
+        low, high = float(np.nanmin(values)), float(np.nanmax(values))
+        pad = 0.1 * (high - low or 1.0)
+        ranges.append((low - pad, high + pad))
+    used: dict = {}
+    for label, run in runs:
         sig = _thin(run["signals"])[0]
-        color, style = _style(i)
+        color, style = _style(label, used)
         status = run["attrs"].get("status", "ok")
-        suffix = "" if status == "ok" else f" (diverged at {float(run['attrs'].get('diverged_at')):.2f} s)"
-        axes[0].plot(sig["time"], sig["roll_angle"] * DEG, color=color, ls=style, lw=1, label=label + suffix)
-        axes[1].plot(sig["time"], (sig["roll_angle"] - sig["reference_roll_angle"]) * DEG, color=color, ls=style, lw=1)
+        for k, y in enumerate((sig["roll_angle"] * DEG, (sig["roll_angle"] - sig["reference_roll_angle"]) * DEG)):
+            t, y, exit_point = _clip_run(sig["time"], y, *ranges[k])
+            text = label if status == "ok" else f"{label}: diverged at {float(run['attrs'].get('diverged_at')):.2f} s"
+            axes[k].plot(t, y, color=color, ls=style, lw=1, label=text if k == 0 else None)
+            if exit_point is not None:
+                axes[k].plot([exit_point[0]], [exit_point[1]], "x", color=DIVERGED_COLOR, ms=8, mew=2,
+                             label=f"{label} leaves the plot" if k == 0 else None)
     axes[0].set_ylabel("roll angle φ (deg)")
-    axes[1].set_ylabel("error φ − φ_r (deg)")
+    axes[1].set_ylabel(math_label("error φ − φ_r (deg)"))
     axes[1].set_xlabel("time t (s)")
     axes[0].set_title(title, fontsize=10)
-    for ax in axes:
+    for ax, (low, high) in zip(axes, ranges):
         ax.grid(alpha=0.3)
-    axes[0].legend(fontsize=7, loc="center left", bbox_to_anchor=(1.01, 0.0))
+        ax.set_ylim(low, high)
+    axes[1].set_xlim(0.0, max(float(run["signals"]["time"][-1]) for _, run in runs))
+    legend_outside(axes[0])
     _save(fig, path)
     plt.close(fig)
     return path
@@ -400,44 +423,57 @@ def plot_figures(results: dict, table: list[dict], directory: Path) -> list[Path
         loaded = [(label, read_result(Path(row["file"]))) for label, row in runs if Path(row["file"]).exists()]
         if loaded:
             figures.append(_overlay(loaded, directory / f"laws_{name}.png", f"every law: {title}"))
+
+    from ..plotting import DIVERGED_COLOR, legend_outside, plain_log_ticks
+
     plt = _pyplot()
     if table and "monte_carlo_rms_error_deg" in table[0]:
         fig, ax = plt.subplots(figsize=(9, 3.8), layout="constrained")
-        means = [r["monte_carlo_rms_error_deg"][0] for r in table]
-        halves = [r["monte_carlo_rms_error_deg"][1] for r in table]
-        ax.errorbar(range(len(table)), means, yerr=halves, fmt="o", capsize=4)
+        used: dict = {}
+        for i, r in enumerate(table):
+            mean, half = r["monte_carlo_rms_error_deg"][:2]
+            ax.errorbar([i], [mean], yerr=[half], fmt="o", capsize=4, color=_style(r["label"], used)[0])
         ax.set_xticks(range(len(table)), [r["label"] for r in table], rotation=25, ha="right", fontsize=8)
+        ax.set_xlabel("law")
         ax.set_ylabel("RMS roll error (deg)")
         ax.set_yscale("log")
+        plain_log_ticks(ax.yaxis)
         ax.set_title("Monte Carlo, 32 seeds: mean ± 95 % interval of the RMS roll error", fontsize=10)
         ax.grid(alpha=0.3)
         figures.append(_save(fig, directory / "laws_monte_carlo.png"))
         plt.close(fig)
     for name, key, xlabel, scale, log in (("actuator", "actuator.omega", "actuator natural frequency (Hz)",
                                            1 / (2 * math.pi), False),
-                                          ("sample_time", "sample_time", "sample time (s)", 1.0, True)):
+                                          ("sample_time", "sample_time", "sample time (ms)", 1e3, True)):
         present = [(law, by[name]) for law, by in results.items() if name in by]
         if not present:
             continue
         fig, ax = plt.subplots(figsize=(10, 4.2), layout="constrained")
         bottom = ax.get_xaxis_transform()  # x in data, y in axes fractions
+        used = {}
+        lost = False
         for i, (law, rows) in enumerate(present):
             rows = sorted(rows, key=lambda r: r["point"][key])
             x = [r["point"][key] * scale for r in rows]
             y = [r["rms_error_deg"] if _ok(r) else math.nan for r in rows]
-            color, style = _style(i)
+            color, style = _style(LAWS[law], used)
             ax.plot(x, y, marker="o", ms=3, color=color, ls=style, label=LAWS[law])
             bad = [xi for xi, r in zip(x, rows) if not _ok(r)]
             if bad:
+                lost = True
                 ax.plot(bad, [0.02 + 0.025 * (i % 4)] * len(bad), "x", color=color, ms=6, transform=bottom)
+        if lost:
+            ax.plot([], [], "x", color=DIVERGED_COLOR, ms=6, ls="", label="✕ at the bottom: diverged (law's colour)")
         ax.set_xlabel(xlabel)
         ax.set_ylabel("RMS roll error (deg)")
         ax.set_yscale("log")
+        plain_log_ticks(ax.yaxis)
         if log:
             ax.set_xscale("log")
-        ax.set_title(f"challenging case, step: {xlabel} (x at the bottom: diverged)", fontsize=10)
+            plain_log_ticks(ax.xaxis)
+        ax.set_title(f"challenging case, step: against the {xlabel.rsplit(' (', 1)[0]}", fontsize=10)
         ax.grid(alpha=0.3)
-        ax.legend(fontsize=7, loc="center left", bbox_to_anchor=(1.01, 0.5))
+        legend_outside(ax)
         figures.append(_save(fig, directory / f"laws_{name}.png"))
         plt.close(fig)
     return figures
