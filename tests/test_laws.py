@@ -211,6 +211,10 @@ def test_bad_update_sections_are_named():
         make(controller={**STATE, "update": {"kind": "projection"}})
     with pytest.raises(ConfigError, match=r"basis\[1\]: unknown basis kind 'rfb'; did you mean 'rbf'"):
         make(controller={**STATE, "basis": ["state", {"kind": "rfb"}]})
+    with pytest.raises(ConfigError, match=r"basis\[0\]: give exactly one of grid and centres. Fix: e.g. grid: "):
+        make(controller={**STATE, "basis": [{"kind": "rbf", "width": 1.0}]})
+    with pytest.raises(ConfigError, match=r"update.window: must be a positive multiple of sample_time"):
+        make(controller={**STATE, "update": {"kind": "concurrent_learning", "window": 1.5e-4}})
     with pytest.raises(ConfigError, match=r"nominal.Kp"):
         make(controller={**STATE, "nominal": {"kind": "pd_inversion", "Kp": -1}})
 

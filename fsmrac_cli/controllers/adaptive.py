@@ -47,7 +47,11 @@ def _component(registry, value, where: str, default_kind=None):
     except ValidationError as exc:
         first = exc.errors()[0]
         field = ".".join(str(p) for p in first["loc"])
-        raise ValueError(f"{where}.{field}: {first['msg']}, got {first.get('input')!r}; "
+        place = f"{where}.{field}" if field else where
+        message = first["msg"].removeprefix("Value error, ")
+        if "; fix:" in message:  # a component's own validator names its fix
+            raise ValueError(f"{place}: {message}") from None
+        raise ValueError(f"{place}: {message}, got {first.get('input')!r}; "
                          "fix: see README, Scenario files") from None
 
 

@@ -339,6 +339,14 @@ def markdown_tables(table: list[dict], challenges: list[str]) -> str:
     return "\n\n".join(parts)
 
 
+def ranking(table: list[dict]) -> str:
+    """One line per law, best first, from the Monte Carlo columns."""
+    rows = sorted(table, key=lambda r: (r["monte_carlo_diverged"], r["monte_carlo_rms_error_deg"][0]))
+    return "\n".join(f"{i}. {r['label']}: {_f(r['monte_carlo_rms_error_deg'][0])} deg"
+                     + (f" ({r['monte_carlo_diverged']} of {r['monte_carlo_runs']} runs diverged)"
+                        if r["monte_carlo_diverged"] else "") for i, r in enumerate(rows, 1))
+
+
 def tuning_markdown(tuning: list[dict]) -> str:
     lines = ["| law | grid | stable runs | chosen | mean RMS error, tuning case (deg) | config holds it |",
              "|---|---|---:|---|---:|---|"]
@@ -457,6 +465,9 @@ def write_report(out: Path, table: list[dict], challenges: list[str], tuning: Op
              "time and never averaged in.",
              "",
              "## Comparison", "", markdown_tables(table, challenges), ""]
+    if "monte_carlo" in challenges:
+        lines += ["Ranked by the Monte Carlo mean RMS roll error (stable runs; diverged runs counted apart):", "",
+                  ranking(table), ""]
     for path in figures:
         lines += [f"![{path.stem}]({path.name})", ""]
     lines += ["## How the gains were chosen", "",
