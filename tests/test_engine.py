@@ -246,3 +246,26 @@ def test_quiet_loop_with_every_shipped_law_stays_at_zero():
         result = simulate(make(**copy.deepcopy(QUIET), command={"kind": "constant", "value_deg": 0.0},
                                controller=controller))
         assert np.all(result.signals["roll_angle"] == 0.0) and np.all(result.weights == 0.0)
+
+
+# -- sweeps run in batches ------------------------------------------------------------
+def test_monte_carlo_sweep_runs_in_batches_and_each_file_equals_the_run_alone(tmp_path):
+    from fsmrac_cli.simulation.runner import run_identity
+    from fsmrac_cli.storage import read_result
+    from fsmrac_cli.sweep import execute
+    from fsmrac_cli.sweep.run import run_sweep
+    from fsmrac_cli.sweep.spec import load_sweep
+
+    spec = load_sweep(CONFIGS / "challenge.yaml", None, "0:9", ["duration=1.0", "output.decimate=50"], tmp_path)
+    jobs = [(run.key, run.scenario.to_dict(), "x") for run in spec.runs]
+    assert [len(t) for t in execute.plan_tasks(jobs, 1)] == [4, 4, 1]  # alike runs share a task
+    outcome = run_sweep(spec, workers=1, plots=False)
+    assert outcome.count("ok") == 9
+    for run in spec.runs[::4]:
+        assert run.key == run_identity(run.scenario)[:16] != run.scenario.identity()[:16]
+        stored = read_result(tmp_path / "runs" / f"{run.key}.h5")
+        alone = simulate(run.scenario)
+        for name, values in alone.signals.items():
+            assert_array_equal(stored["signals"][name], values, err_msg=name)
+        assert_array_equal(stored["weights"], alone.weights)
+        assert stored["metrics"]["rms_error_deg"] == alone.metrics["rms_error_deg"]

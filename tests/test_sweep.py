@@ -165,14 +165,14 @@ def test_cli_batch_gates(tmp_path):
     assert result.exit_code == 2 and "expect.rms_eror_deg: extra inputs are not permitted" in result.stderr
 
 
-def _dies_on_40(scenario_dict, path, source):
+def _dies_on_40(task, source):
     import os
 
     from fsmrac_cli.sweep import execute as module
 
-    if scenario_dict["actuator"]["omega"] == 40.0:
+    if any(data["actuator"]["omega"] == 40.0 for _, data, _ in task):
         os._exit(1)  # a worker killed in the middle of a sweep
-    return module._original_run_one(scenario_dict, path, source)
+    return module._original_run_task(task, source)
 
 
 def test_a_killed_worker_leaves_the_sweep_resumable(tmp_path, monkeypatch):
@@ -183,8 +183,8 @@ def test_a_killed_worker_leaves_the_sweep_resumable(tmp_path, monkeypatch):
     if "fork" not in multiprocessing.get_all_start_methods():
         pytest.skip("the injected failure needs fork-started workers")
     axes = ["actuator.omega=30,40,50,60"]
-    monkeypatch.setattr(module, "_original_run_one", module.run_one, raising=False)
-    monkeypatch.setattr(module, "run_one", _dies_on_40)
+    monkeypatch.setattr(module, "_original_run_task", module.run_task, raising=False)
+    monkeypatch.setattr(module, "run_task", _dies_on_40)
     broken = run_sweep(load_sweep(CONFIGS / "challenge.yaml", axes, None, SHORT, tmp_path), workers=2, plots=False)
     failed = [r for r in broken.rows if r["status"] == "failed"]
     assert failed and all("worker process died" in r["message"] for r in failed)

@@ -482,6 +482,39 @@ def component_sources_hash(modules) -> str:
     return digest.hexdigest()
 
 
+_CODE_IDENTITY: list[str] = []
+
+
+def code_identity() -> str:
+    """SHA-256 of the fsmrac version, numba's version, every source file of the package and
+    the module of every registered component (also those registered from outside): part of
+    a sweep run's identity, so a resumed sweep never mixes results of old and new code."""
+    import numba
+
+    from .. import __version__
+    from ..registry import FAMILIES
+
+    if not _CODE_IDENTITY:
+        digest = hashlib.sha256(f"{__version__}|{numba.__version__}".encode())
+        package = Path(__file__).resolve().parents[1]
+        for path in sorted(package.rglob("*.py")):
+            digest.update(str(path.relative_to(package)).encode())
+            digest.update(path.read_bytes())
+        _CODE_IDENTITY.append(digest.hexdigest())
+    digest = hashlib.sha256(_CODE_IDENTITY[0].encode())
+    outside = set()
+    for registry in FAMILIES.values():
+        for spec in registry:
+            for obj in (spec.config_model, spec.build):
+                name = getattr(obj, "__module__", "") or ""
+                if not name.startswith("fsmrac_cli."):
+                    outside.add(name)
+    for name in sorted(outside):
+        digest.update(name.encode())
+        digest.update(_module_source(name).encode())
+    return digest.hexdigest()
+
+
 def cache_dir() -> Path:
     env = os.environ.get("FSMRAC_KERNEL_CACHE")
     if env:

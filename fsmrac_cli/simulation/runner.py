@@ -334,11 +334,11 @@ def group_batches(items: Sequence, prepared_of: Callable, limit: int) -> list[li
     return out
 
 
-def run_identity_extra(prepared: Prepared) -> str:
-    """fsmrac version and the hash of the compiled code and component sources: part of a run's identity."""
-    from .. import __version__
-
-    return f"{__version__}:{run_data(prepared).compiled.digest}"
+def run_identity(scenario) -> str:
+    """A run's identity for resuming: what determines its traces (the scenario) and the code
+    that computes them (:func:`fsmrac_cli.simulation.engine.code_identity`: fsmrac version,
+    package and component sources)."""
+    return hashlib.sha256((scenario.identity() + engine.code_identity()).encode()).hexdigest()
 
 
 __all__ = ["CHUNK_SAMPLES", "Prepared", "prepare", "simulate", "simulate_batch", "batch_key", "math"]

@@ -4,6 +4,14 @@ Every run writes its own HDF5 file atomically (``runs/<key>.h5``) and returns a
 small summary row, so memory stays flat however large the grid. A run whose
 file exists is complete (the rename is atomic) and is skipped on a rerun. A run
 that raises is recorded as ``failed`` with its message and the others go on.
+
+Runs are grouped into batches: jobs whose scenarios look alike (same sections
+and kinds, same times, command and reference; they may differ in seeds and
+in any other number) go to a worker together, at most :data:`BATCH_RUNS` runs
+and :data:`BATCH_BYTES` of traces per task; the worker groups them by
+:func:`fsmrac_cli.simulation.runner.batch_key` and runs each group in lockstep
+(:func:`~fsmrac_cli.simulation.runner.simulate_batch`). Each run's file is
+identical to running it alone.
 """
 
 from __future__ import annotations
@@ -20,13 +28,129 @@ from typing import Callable, Optional
 from ..simulation.metrics import SUMMARY_METRICS as METRICS
 
 
-def warm_kernel() -> None:
-    """Compile (or load from cache) the kernel with a tiny run."""
+#: runs per worker task at most
+BATCH_RUNS = 32
+#: trace bytes (record + weights) a batch may hold in memory
+BATCH_BYTES = 128e6
+
+
+def warm_kernel(samples: Optional[list[dict]] = None) -> None:
+    """Compile (or load from numba's cache) the kernels: the default FS-MRAC loop, and for each
+    scenario dict in ``samples`` its loop alone and in a batch (a tiny run of 5 copies)."""
     from ..config import scenario_from_dict
-    from ..simulation import simulate
+    from ..simulation import simulate, simulate_batch
+    from ..simulation.runner import prepare
 
     simulate(scenario_from_dict({"name": "warm", "duration": 0.01, "controller": {"kind": "fsmrac"},
                                  "disturbance": {"kind": "filtered_gust"}}))
+    for data in samples or []:
+        try:
+            tiny = {**data, "duration": 10 * float(data.get("plant_step", 1e-4)),
+                    "output": {**(data.get("output") or {}), "traces": "none"}}
+            scenario = scenario_from_dict(tiny, "<warm-up>")
+            simulate_batch([prepare(scenario) for _ in range(5)])
+        except Exception:  # the real run reports any problem
+            pass
+
+
+def shape_key(data: dict) -> str:
+    """What runs that can share a batch have in common, guessed from the scenario dict:
+    everything but the name, the seeds and the float values inside the component
+    sections (the worker groups by the exact key)."""
+    import json
+
+    def strip(node, inside: bool):
+        if isinstance(node, dict):
+            return {k: strip(v, inside) for k, v in node.items() if k != "seed"}
+        if isinstance(node, list):
+            return [strip(v, inside) for v in node]
+        if inside and isinstance(node, float):
+            return 0.0
+        return node
+
+    out = {}
+    for key, value in data.items():
+        if key in ("name", "description", "expect"):
+            continue
+        if key == "output":
+            value = {k: v for k, v in (value or {}).items() if k in ("decimate", "traces")}
+        out[key] = strip(value, key in ("plant", "actuator", "disturbance", "noise", "controller", "simulation"))
+    return json.dumps(out, sort_keys=True, default=str)
+
+
+def _run_bytes(data: dict) -> float:
+    output = data.get("output") or {}
+    if output.get("traces", "all") == "none":
+        return 1e3
+    steps = float(data.get("duration", 50.0)) / float(data.get("plant_step", 1e-4))
+    return 8.0 * (steps / int(output.get("decimate", 10)) + 1) * 45  # 13 signals + up to 32 weights
+
+
+def plan_tasks(jobs: list, workers: int) -> list[list]:
+    """Jobs cut into tasks: alike jobs together, each task within BATCH_RUNS and BATCH_BYTES,
+    and enough tasks to keep every worker busy."""
+    groups: dict[str, list] = {}
+    for job in jobs:
+        groups.setdefault(shape_key(job[1]), []).append(job)
+    tasks = []
+    for members in groups.values():
+        by_memory = max(1, int(BATCH_BYTES // _run_bytes(members[0][1])))
+        share = math.ceil(len(members) / (2 * workers))  # two tasks per worker at least
+        size = max(1, min(BATCH_RUNS, by_memory, share))
+        if size > 4:
+            size -= size % 4  # whole groups of lanes
+        tasks += [members[i:i + size] for i in range(0, len(members), size)]
+    return tasks
+
+
+def run_task(task: list, source: str, on_done: Optional[Callable[[str, dict], None]] = None) -> dict[str, dict]:
+    """Worker task: validate, simulate (in batches where the structure allows), write every
+    file; never raises (but ``on_done``, called as each file is written, may). Returns ``{key: row}``."""
+    from ..config import scenario_from_dict
+    from ..simulation import runner
+    from ..storage import write_result
+
+    started = time.perf_counter()
+    rows: dict[str, dict] = {}
+    ready = []
+    for key, data, path in task:
+        try:
+            scenario = scenario_from_dict(data, source)
+            ready.append((key, path, runner.run_data(runner.prepare(scenario))))
+        except Exception as exc:  # recorded, and the sweep goes on
+            rows[key] = _failed(f"{type(exc).__name__}: {exc}"[:500], path)
+    groups: dict[str, list] = {}
+    for item in ready:
+        groups.setdefault(runner.batch_key(item[2]), []).append(item)
+    for members in groups.values():
+        begun = time.perf_counter()
+        try:
+            results = runner.simulate_batch([m[2].prepared for m in members], data=[m[2] for m in members])
+        except Exception:  # a batch problem must not hide which run has it: run them alone
+            results = []
+            for m in members:
+                try:
+                    results.append(runner.simulate_batch([m[2].prepared], data=[m[2]])[0])
+                except Exception as exc:
+                    results.append(exc)
+        seconds = (time.perf_counter() - begun) / len(members)
+        for (key, path, _), result in zip(members, results):
+            if isinstance(result, Exception):
+                rows[key] = _failed(f"{type(result).__name__}: {result}"[:500], path)
+                continue
+            try:
+                write_result(result, Path(path), attrs={"seconds": seconds})
+                rows[key] = {"status": result.status, "diverged_at": result.diverged_at, "message": "",
+                             **{m: result.metrics.get(m, math.nan) for m in METRICS}, "seconds": seconds,
+                             "file": path}
+            except Exception as exc:
+                rows[key] = _failed(f"{type(exc).__name__}: {exc}"[:500], path)
+            if on_done:
+                on_done(key, rows[key])
+    if not ready:
+        for row in rows.values():
+            row["seconds"] = (time.perf_counter() - started) / max(1, len(task))
+    return rows
 
 
 def die_with_parent(parent_pid: int) -> None:
@@ -128,29 +252,36 @@ def execute(jobs: list[tuple[str, dict, str]], source: str, workers: Optional[in
     if scheduler:
         return _execute_dask(jobs, source, scheduler, on_row)
     workers = max(1, workers or os.cpu_count() or 1)
-    warm_kernel()  # fills the on-disk cache once, before fanning out
+    tasks = plan_tasks(jobs, workers)
+    warm_kernel([task[0][1] for task in tasks[:4]])  # fills the on-disk cache once, before fanning out
     if workers == 1:
-        for key, data, path in jobs:
-            rows[key] = run_one(data, path, source)
+        def done(key, row):
+            rows[key] = row
             if on_row:
-                on_row(key, rows[key])
+                on_row(key, row)
+
+        for task in tasks:
+            for key, row in run_task(task, source, done).items():
+                if key not in rows:  # failed before simulating
+                    done(key, row)
         return rows
     import multiprocessing
 
-    paths = {key: path for key, _, path in jobs}
     context = multiprocessing.get_context("fork" if "fork" in multiprocessing.get_all_start_methods() else "spawn")
-    pool = ProcessPoolExecutor(max_workers=min(workers, len(jobs)), mp_context=context, initializer=_worker_init,
+    pool = ProcessPoolExecutor(max_workers=min(workers, len(tasks)), mp_context=context, initializer=_worker_init,
                                initargs=(os.getpid(),))
     try:
-        futures = {pool.submit(run_one, data, path, source): key for key, data, path in jobs}
+        futures = {pool.submit(run_task, task, source): task for task in tasks}
         for future in as_completed(futures):
-            key = futures[future]
+            task = futures[future]
             try:
-                rows[key] = future.result()
+                done = future.result()
             except BrokenProcessPool as exc:
-                rows[key] = _failed(f"worker process died ({exc})", paths[key])
-            if on_row:
-                on_row(key, rows[key])
+                done = {key: _failed(f"worker process died ({exc})", path) for key, _, path in task}
+            for key, row in done.items():
+                rows[key] = row
+                if on_row:
+                    on_row(key, row)
     except KeyboardInterrupt:
         pool.shutdown(wait=False, cancel_futures=True)
         raise
@@ -189,14 +320,13 @@ def _execute_dask(jobs, source, scheduler, on_row) -> dict[str, dict]:
     rows: dict[str, dict] = {}
     client = connect(scheduler) if isinstance(scheduler, str) else scheduler
     with client:
-        client.run(warm_kernel)
-        keys = [key for key, _, _ in jobs]
-        futures = client.map(run_one, [d for _, d, _ in jobs], [p for _, _, p in jobs], [source] * len(jobs),
-                             key=[f"fsmrac-{k}" for k in keys], pure=False)
-        by_future = {f.key: k for f, k in zip(futures, keys)}
+        tasks = plan_tasks(jobs, max(1, len(client.scheduler_info().get("workers", {})) or 1))
+        client.run(warm_kernel, [task[0][1] for task in tasks[:4]])
+        futures = client.map(run_task, tasks, [source] * len(tasks),
+                             key=[f"fsmrac-{task[0][0]}-{len(task)}" for task in tasks], pure=False)
         for future in dask_completed(futures):
-            key = by_future[future.key]
-            rows[key] = future.result()
-            if on_row:
-                on_row(key, rows[key])
+            for key, row in future.result().items():
+                rows[key] = row
+                if on_row:
+                    on_row(key, row)
     return rows

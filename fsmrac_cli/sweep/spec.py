@@ -28,6 +28,7 @@ import numpy as np
 import yaml
 
 from ..config import Scenario, apply_pairs, parse_yaml, read_resolved, short, validate_scenario
+from ..simulation.runner import run_identity
 from ..errors import ConfigError
 
 _RANGE = re.compile(r"^\s*(logspace|linspace|range)\s*\((.*)\)\s*$")
@@ -252,7 +253,7 @@ class SweepSpec:
                     where = ", ".join(f"{k}={value_label(v)}" for k, v in point.items())
                     problems.append(f"{exc} (sweep point {where}{'' if seed is None else f', seed {seed}'})")
                     continue
-                key = scenario.identity()[:16]
+                key = run_identity(scenario)[:16]
                 scenario = scenario.model_copy(update={"name": f"{self.name}-{key[:10]}"})
                 seen.setdefault(key, RunSpec(scenario, point, seed, key))
         if problems:
