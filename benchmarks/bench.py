@@ -102,8 +102,6 @@ def c_peer(repeats: int):
     compiler = shutil.which("cc") or shutil.which("gcc")
     if compiler is None:
         return None
-    from fsmrac_cli.simulation.runner import padded_reference
-
     with tempfile.TemporaryDirectory() as build:
         library = Path(build) / "libfsmrac_loop.so"
         subprocess.run([compiler, "-O3", "-march=native", "-shared", "-fPIC", "-o", str(library),
@@ -116,19 +114,21 @@ def c_peer(repeats: int):
     scenario = load_scenario(FSMRAC, ["output.plots=false", "output.decimate=1"])
     prepared = prepare(scenario)
     law = prepared.law
-    ref_a, ref_b, k_ref = padded_reference(law)
+    nominal, fourier = law.nominal, law.basis_parts[0]
+    ref_a, ref_b, k_ref = law.reference.A, law.reference.B, nominal.k_ref
     samples = scenario.n_steps // scenario.steps_per_sample + 1
     command, noise = peers._signals(prepared, samples)
 
     def once():
         out = np.zeros(samples)
-        work = [np.zeros(law.n_basis)] + [np.zeros(law.n_harmonics) for _ in range(4)]
+        work = [np.zeros(law.n_basis)] + [np.zeros(fourier.N) for _ in range(4)]
         start = time.perf_counter()
         lib.fsmrac_loop(scenario.n_steps, scenario.plant_step, scenario.steps_per_sample, command, noise,
                         prepared.plant.wing_rock, prepared.actuator.omega, prepared.actuator.zeta,
                         prepared.disturbance.table, prepared.disturbance.table.size, prepared.disturbance.table_step,
-                        np.ascontiguousarray(ref_a.ravel()), ref_b, law.k_plant, k_ref, law.k_int, law.k_cmd,
-                        law.leak_a, law.leak_c, law.pb[0], law.pb[1], law.n_harmonics, law.omega0, out, *work)
+                        np.ascontiguousarray(ref_a.ravel()), ref_b, nominal.k_plant, k_ref, nominal.k_int,
+                        nominal.k_cmd, law.leak_a, law.leak_c, law.pb[0], law.pb[1], fourier.N, fourier.omega0, out,
+                        *work)
         return time.perf_counter() - start, out
 
     once()
@@ -223,6 +223,87 @@ def sweep_scale_rows(kernel_seconds: float):
     return seconds, runs, resumed, ideal, cores
 
 
+BATCH_CODE = """
+import statistics, sys, time
+from fsmrac_cli.config import load_scenario
+from fsmrac_cli.simulation import runner
+base = load_scenario(sys.argv[1], ["output.plots=false", "output.traces=none"])
+def prepared(i):
+    s = base.model_copy(update={"noise": base.noise.model_copy(update={"seed": 100 + i}),
+                                "disturbance": base.disturbance.model_copy(update={"seed": 200 + i})})
+    return runner.prepare(s)
+runs = [prepared(i) for i in range(64)]
+runner.simulate_batch(runs[:1]); runner.simulate_batch(runs[:4])
+out = []
+for size in (1, 16, 32, 64):
+    best = min(runner.simulate_batch(runs[:size])[0].kernel_seconds * size for _ in range(3 if size > 1 else 7))
+    out.append((size, base.n_steps * size / best))
+print(" ".join(f"{n}:{rate}" for n, rate in out))
+"""
+
+
+def batch_rows():
+    """Monte Carlo throughput (run-steps per second) of one batch call against the run alone, one process."""
+    out = subprocess.run([sys.executable, "-c", BATCH_CODE, str(FSMRAC)], capture_output=True, text=True, cwd=ROOT,
+                         check=True).stdout.split()
+    return [(int(a), float(b)) for a, b in (item.split(":") for item in out)]
+
+
+PHASES_CODE = """
+import sys, tempfile, time
+from pathlib import Path
+from fsmrac_cli.sweep.spec import load_sweep
+from fsmrac_cli.simulation import runner
+from fsmrac_cli.storage import write_result
+t = time.perf_counter()
+spec = load_sweep(sys.argv[1], None, "0:64", ["output.traces=" + sys.argv[2], "output.decimate=" + sys.argv[3]], Path(tempfile.mkdtemp()))
+validation = time.perf_counter() - t
+t = time.perf_counter(); data = [runner.run_data(runner.prepare(r.scenario)) for r in spec.runs]; prepare = time.perf_counter() - t
+runner.simulate_batch([d.prepared for d in data[:4]], data=data[:4])
+t = time.perf_counter(); results = runner.simulate_batch([d.prepared for d in data], data=data); loop = time.perf_counter() - t
+kernel = sum(r.kernel_seconds for r in results)
+directory = Path(tempfile.mkdtemp())
+t = time.perf_counter()
+for i, r in enumerate(results):
+    write_result(r, directory / f"{i}.h5")
+hdf5 = time.perf_counter() - t
+print(validation, prepare, kernel, loop - kernel, hdf5)
+"""
+
+
+def phase_rows(traces: str, decimate: int):
+    """Where the time of 64 challenge runs goes, in one process: sweep expansion and validation,
+    component building (gust tables), kernel, signal drawing (command, noise), HDF5 writing."""
+    out = subprocess.run([sys.executable, "-c", PHASES_CODE, str(FSMRAC), traces, str(decimate)], capture_output=True,
+                         text=True, cwd=ROOT, check=True).stdout.split()
+    return [float(x) for x in out]
+
+
+def sweep_1000_rows(extra: list[str]):
+    """`fsmrac sweep configs/challenge.yaml --seeds 0:N --no-plots` end to end, with the parent's and the
+    largest worker's peak RSS (ru_maxrss of the process and its children)."""
+    code = ("import resource, subprocess, sys, time; t = time.perf_counter();"
+            "subprocess.run(sys.argv[1:], check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL);"
+            "print(time.perf_counter() - t, resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024)")
+    rows = []
+    for n in (100, 1000):
+        with tempfile.TemporaryDirectory() as out:
+            cmd = [str(BIN / "fsmrac"), "sweep", str(FSMRAC), "--seeds", f"0:{n}", "--no-plots", "--no-progress",
+                   "--out", out, *extra]
+            parent = ("import resource, sys; from fsmrac_cli.cli import app; sys.argv = ['fsmrac'] + sys.argv[1:];"
+                      "\ntry:\n    app()\nexcept SystemExit:\n    pass\n"
+                      "print('RSS', resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,"
+                      " resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024)")
+            start = time.perf_counter()
+            done = subprocess.run([sys.executable, "-c", parent, *cmd[1:]], capture_output=True, text=True, cwd=ROOT)
+            seconds = time.perf_counter() - start
+            rss = [line for line in done.stdout.splitlines() if line.startswith("RSS")]
+            parent_mib, worker_mib = (float(x) for x in rss[-1].split()[1:]) if rss else (float("nan"),) * 2
+            files = len(list(Path(out, "runs").glob("*.h5")))
+        rows.append((n, seconds, files, parent_mib, worker_mib))
+    return rows
+
+
 def sweep_memory_rows(sizes):
     """Peak memory of the sweep's parent process as the grid grows (runs of 1 s)."""
     code = ("import sys, tempfile; from fsmrac_cli.sweep import load_sweep; from fsmrac_cli.sweep.run import run_sweep;"
@@ -315,6 +396,37 @@ def main() -> None:
     memory = sweep_memory_rows([50, 400])
     lines += [f"| peak memory of the sweep's parent process, {n} runs | {mib:.0f} MiB |" for n, mib in memory]
     print("\n".join(lines[-11:]), flush=True)
+
+    batch = batch_rows()
+    single = batch[0][1]
+    lines += ["", "## Batches (FS-MRAC challenge, Monte Carlo over gust and noise seeds, one process, one core, "
+              "output.traces = none)", "",
+              "| runs per call | run-steps / s | per run alone |", "|---|---|---|"]
+    lines += [f"| {n} | {rate / 1e6:.1f} M | {rate / single:.2f}x |" for n, rate in batch]
+    print("\n".join(lines[-len(batch):]), flush=True)
+
+    cores = os.cpu_count() or 1
+    for traces, decimate, extra in (("none", 10, ["--set", "output.traces=none"]),
+                                    ("all", 100, ["--set", "output.decimate=100"])):
+        validation, build, kern, draw, hdf5 = phase_rows(traces, decimate)
+        big = sweep_1000_rows(extra)
+        ideal = 1000 * (kern + draw) / 64 / cores
+        label = "output.traces = none" if traces == "none" else "output.decimate = 100"
+        lines += ["", f"## Sweep of 1000 challenge runs (50 s at 1e-4 s, gust and noise on), {label}, "
+                  f"{cores} workers", "",
+                  "| what | value |", "|---|---|"]
+        for n, seconds, files, parent_mib, worker_mib in big:
+            lines.append(f"| `fsmrac sweep configs/challenge.yaml --seeds 0:{n} --no-plots {' '.join(extra)}`, "
+                         f"end to end | {seconds:.1f} s ({files} files, {n / seconds:.0f} runs/s); peak RSS parent "
+                         f"{parent_mib:.0f} MiB, largest worker {worker_mib:.0f} MiB |")
+        lines += [f"| ideal: 1000 x (batch kernel + signal drawing per run) / {cores} cores | {ideal:.2f} s |",
+                  f"| ratio to the ideal (1000 runs) | {big[-1][1] / ideal:.2f}x |",
+                  f"| per run, in one process (64 runs): expansion + validation | {validation / 64 * 1e3:.1f} ms |",
+                  f"| per run: building components (gust table) | {build / 64 * 1e3:.1f} ms |",
+                  f"| per run: kernel (in a batch of 64) | {kern / 64 * 1e3:.1f} ms |",
+                  f"| per run: drawing command and noise, packing | {draw / 64 * 1e3:.1f} ms |",
+                  f"| per run: HDF5 file | {hdf5 / 64 * 1e3:.1f} ms |"]
+        print("\n".join(lines[-9:]), flush=True)
 
     args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text("\n".join(lines) + "\n")
