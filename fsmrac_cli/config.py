@@ -22,6 +22,7 @@ from .errors import ConfigError, UnknownComponentError
 from .plant import ACTUATORS, PLANTS
 from .registry import Registry
 from .schema import ComponentConfig, Section
+from .simulation.delay import DelayConfig, check_delays
 from .signals import COMMANDS, DISTURBANCES, NOISES
 
 #: libyaml's emitter when present (10x faster than the pure-Python one; same output).
@@ -123,6 +124,7 @@ class Scenario(Section):
     controller: ComponentConfig
     output: OutputConfig = OutputConfig()
     simulation: SimulationConfig = SimulationConfig()
+    delay: DelayConfig = DelayConfig()
     expect: Optional[Expectations] = None
 
     @model_validator(mode="after")
@@ -139,6 +141,7 @@ class Scenario(Section):
                 f"duration: must be an integer multiple of plant_step ({self.plant_step:g} s), got "
                 f"{self.duration:g} s; fix: use e.g. {round(steps) * self.plant_step:g}"
             )
+        check_delays(self.delay, self.plant_step)
         return self
 
     # -- derived quantities -------------------------------------------------

@@ -1,12 +1,14 @@
 """Control actuator system (CAS), second order, (2.6) and (4.45).
 
 ``u'' = -wc^2 u - 2 zc wc u' + wc^2 uc``: states ``[u, u']`` (rad, rad/s).
+Position and rate limits and the command delay: :mod:`fsmrac_cli.plant.limits`.
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
-from typing import Literal
+from typing import Literal, Optional
 
 import numpy as np
 from pydantic import Field
@@ -18,10 +20,19 @@ from ..simulation.blocks import Block, Signal
 
 @dataclass(frozen=True)
 class ActuatorModel:
-    """Natural frequency ``omega`` (rad/s) and damping ratio ``zeta``."""
+    """Natural frequency ``omega`` (rad/s) and damping ratio ``zeta``; optional position
+    limit ``limit`` (rad), rate limit ``rate_limit`` (rad/s) and command transport delay
+    (whole plant steps), see :mod:`fsmrac_cli.plant.limits`."""
 
     omega: float
     zeta: float
+    limit: float = math.inf
+    rate_limit: float = math.inf
+    command_delay_steps: int = 0
+
+    @property
+    def limited(self) -> bool:
+        return math.isfinite(self.limit) or math.isfinite(self.rate_limit) or self.command_delay_steps > 0
 
     def matrices(self) -> tuple[np.ndarray, np.ndarray]:
         """``(Ac, Bc)`` of (2.6)."""
@@ -29,6 +40,10 @@ class ActuatorModel:
         return np.array([[0.0, 1.0], [-w * w, -2.0 * z * w]]), np.array([[0.0], [w * w]])
 
     def kernel_block(self) -> "ActuatorBlock":
+        if self.limited:
+            from .limits import LimitedActuatorBlock
+
+            return LimitedActuatorBlock(self)
         return ActuatorBlock(self)
 
 
@@ -65,10 +80,16 @@ class SecondOrderActuatorConfig(ComponentConfig):
     kind: Literal["second_order"] = "second_order"
     omega: float = Field(50.0, gt=0)
     zeta: float = Field(0.7, gt=0)
+    limit_deg: Optional[float] = Field(None, gt=0, description="deg, position limit |u| <= limit; none = no limit")
+    rate_limit_deg_s: Optional[float] = Field(None, gt=0, description="deg/s, rate limit |u'| <= limit; none = no limit")
 
 
 def build_second_order(config: SecondOrderActuatorConfig) -> ActuatorModel:
-    return ActuatorModel(config.omega, config.zeta)
+    return ActuatorModel(
+        config.omega, config.zeta,
+        math.radians(config.limit_deg) if config.limit_deg is not None else math.inf,
+        math.radians(config.rate_limit_deg_s) if config.rate_limit_deg_s is not None else math.inf,
+    )
 
 
 ACTUATORS: Registry[ActuatorModel] = Registry("actuator")

@@ -13,7 +13,7 @@ import hashlib
 import json
 import math
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Callable, Optional, Sequence
 
 import numpy as np
@@ -24,7 +24,8 @@ from ..signals import COMMANDS, DISTURBANCES, NOISES, Command, ExternalDisturban
 from . import engine
 from .metrics import ACCUMULATORS, metrics_from
 from .result import SimulationResult
-from .standard import DisturbanceBlock, LimitsBlock, MetricsBlock, SensorBlock
+from .delay import delay_steps, sensor_block
+from .standard import DisturbanceBlock, LimitsBlock, MetricsBlock
 
 #: Controller samples per kernel call. Fixed: part of what makes traces reproducible.
 CHUNK_SAMPLES = 1 << 16
@@ -48,7 +49,7 @@ class Prepared:
             ("plant", self.plant.kernel_block()),
             ("act", self.actuator.kernel_block()),
             ("dist", DisturbanceBlock(self.disturbance)),
-            ("sens", SensorBlock(self.noise)),
+            ("sens", sensor_block(self.noise, self.scenario, self.plant.initial_state)),
             ("ref", self.law.reference),
             ("ctl", self.law.kernel_block()),
             ("met", MetricsBlock()),
@@ -63,6 +64,9 @@ def _build(registry, config, *args):
 def prepare(scenario) -> Prepared:
     """Build every component of ``scenario`` and realise its external disturbance."""
     actuator = _build(ACTUATORS, scenario.actuator)
+    command_delay = delay_steps(scenario.delay.command, scenario.plant_step)
+    if command_delay:
+        actuator = replace(actuator, command_delay_steps=command_delay)
     context = DesignContext(actuator, scenario.reference.omega, scenario.reference.zeta,
                             scenario.sample_time, scenario.plant_step)
     return Prepared(
@@ -260,6 +264,11 @@ def simulate_batch(prepared: Sequence[Prepared], progress: Optional[Callable[[fl
             vector = VS[b, VSO[index]:VSO[index + 1]].copy()
         weights = wrecord[b, :n_rows, :].copy() if (traces and spec is not None) else None
         acc = {name: float(X[b, acc_rows[name]]) for name in ACCUMULATORS}
+        metrics = metrics_from(acc, vector, law.adaptive)
+        for f in r.flat:  # a block may report metrics of its own from its final states
+            if hasattr(f.block, "metrics"):
+                own = {name: float(X[b, i]) for i, (_, g, name) in enumerate(lay.states) if g.role == f.role}
+                metrics.update(f.block.metrics(own, acc["count"]))
         diverged = int(stop[b])
         results.append(SimulationResult(
             scenario=r.prepared.scenario,
@@ -268,7 +277,7 @@ def simulate_batch(prepared: Sequence[Prepared], progress: Optional[Callable[[fl
             basis_labels=tuple(law.basis_labels),
             status="ok" if diverged < 0 else "diverged",
             diverged_at=None if diverged < 0 else diverged * h,
-            metrics=metrics_from(acc, vector, law.adaptive),
+            metrics=metrics,
             design=law.report,
             kernel_seconds=kernel_seconds / n_runs,
             loop_seconds=loop_seconds / n_runs,
