@@ -19,7 +19,7 @@ from typing import Callable, Optional
 import numpy as np
 
 from .config import load_scenario
-from .plotting import DEG, _pyplot, _save, _thin, compare_runs
+from .plotting import DEG, _pyplot, _save, _thin, compare_runs, legend_outside, math_label
 from .storage import check_writable, read_result
 
 HOLDS, FAILS, UNSURE = "holds", "does not hold", "cannot tell"
@@ -92,7 +92,7 @@ def _reference_step(path: Path, scenario) -> dict:
     ax.plot(t, step, color="tab:blue")
     ax.axhline(1.0, color="black", lw=0.8)
     ax.set_xlabel("time (s)")
-    ax.set_ylabel("reference roll angle / command")
+    ax.set_ylabel("reference roll angle per unit command")
     ax.set_title(f"reference model step response: overshoot {100 * overshoot:.1f} %, 10-90 % rise {rise:.2f} s",
                  fontsize=10)
     ax.grid(alpha=0.3)
@@ -108,10 +108,11 @@ def _signal_plot(runs: list[tuple[str, dict]], name: str, path: Path, title: str
         sig = _thin(run["signals"])[0]
         ax.plot(sig["time"], sig[name] * DEG, lw=1, label=label, color=["black", "tab:blue", "tab:green"][i % 3])
     ax.set_xlabel("time (s)")
-    ax.set_ylabel(ylabel)
+    ax.set_ylabel(math_label(ylabel))
     ax.set_title(title, fontsize=10)
+    ax.set_xlim(0.0, max(float(run["signals"]["time"][-1]) for _, run in runs))
     ax.grid(alpha=0.3)
-    ax.legend(fontsize=8)
+    legend_outside(ax)
     _save(fig, path)
     plt.close(fig)
     return path
@@ -301,7 +302,9 @@ class Reproduction:
         fs, mfc, mrac = (rows[n]["rms_error_deg"] for n in ("fsmrac_challenge_step", "mfc_challenge_step", "mrac_challenge_step"))
         fs_sine, mfc_sine = rows["fsmrac_challenge_sine"]["rms_error_deg"], rows["mfc_challenge_sine"]["rms_error_deg"]
         written = rows["fsmrac_challenge_step_as_written"]
-        unstable = max(p.real for p in g["closed_loop_poles"])
+        # the right-most pole pair (the imaginary part of *that* pair: the largest imaginary part
+        # of all poles is the stable actuator pair's, -52.6 +- 40.1j)
+        unstable = max(g["closed_loop_poles"], key=lambda p: (p.real, abs(p.imag)))
         names = ["mfc_challenge_step", "mrac_challenge_step", "fsmrac_challenge_step", "fsmrac_challenge_step_as_written",
                  "mfc_challenge_sine", "mrac_challenge_sine", "fsmrac_challenge_sine", "fsmrac_challenge_sine_as_written"]
         table = _metrics_table(rows, names)
@@ -319,7 +322,7 @@ class Reproduction:
                    "loop (SPEC §3.3: which leakage form reproduces the figures?).", FAILS if written["status"] == "diverged" else HOLDS,
                    f"(4.29) as printed, W' = Gamma (beta e'PB - sigma W), diverges at {written['diverged_at']:.2f} s (step) and "
                    f"{rows['fsmrac_challenge_sine_as_written']['diverged_at']:.2f} s (sine): its linearised loop has poles at "
-                   f"{unstable:+.2f} +- {abs(max(p.imag for p in g['closed_loop_poles'])):.1f}j 1/s (gain margin "
+                   f"{unstable.real:+.2f} +- {abs(unstable.imag):.1f}j 1/s (gain margin "
                    f"{g['gain_margin_db']:.1f} dB) with the 50 rad/s actuator. Only W' = Gamma beta e'PB - sigma W runs "
                    f"(margins {s['gain_margin_db']:.1f} dB / {s['phase_margin_deg']:.0f} deg): the thesis's figures cannot "
                    "come from the law as printed with these numbers; the tool uses the sigma form for every FS-MRAC figure."),
@@ -431,7 +434,8 @@ class Reproduction:
         by = {(float(r["point"]["disturbance.corner"]), r["labels"]["controller"]): r for r in outcome.rows}
         runs = [(f"ex{i + 1}: corner {c:g} rad/s", read_result(Path(by[(c, "fsmrac(leakage=sigma)")]["file"])))
                 for i, c in enumerate((1.0, 3.0, 10.0))]
-        _signal_plot(runs, "gust", self._img("fig_4_12.png"), "gust variants ex1-ex3 (peak 15 deg)", "gust (deg)")
+        _signal_plot(runs, "gust", self._img("fig_4_12.png"), "gust variants ex1-ex3 (peak 15 deg)",
+                     "gust δ_ex, equivalent aileron (deg)")
         _overlay([(f"FS-MRAC, {label}", run) for label, run in runs], self._img("fig_4_13.png"),
                  "FS-MRAC (sigma) under ex1-ex3")
         table = [["gust corner (rad/s)", "FS-MRAC sigma", "MRAC", "MFC"]]

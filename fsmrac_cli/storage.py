@@ -2,38 +2,93 @@
 
 Layout::
 
-    /                 attrs: fsmrac_version, status, diverged_at (s, NaN if none),
-                             name, controller, seeds, python/numpy/numba/h5py versions
-    /config           scalar string: the resolved scenario as YAML
-    /signals/time     dimension scale (s)
-    /signals/<name>   1-D float64, attrs units, long_name, dimension 'time'
-    /signals/weights  (time, basis) where the controller adapts; /signals/basis labels it
-    /metrics          attrs: rms_error_deg, max_error_deg, rms_aileron_deg,
-                             rms_estimation_error, final_weight_norm, steps
+    /                 attrs: fsmrac_version, status, diverged_at (s, NaN if none), divergence_reason,
+                             code_hash (compiled code + component sources), name, controller (kind), controller_label (words),
+                             output_dir (absolute), seeds, python/numpy/numba/h5py versions
+    /config           scalar string: the resolved scenario as YAML, output.dir = the
+                      directory the file was actually written to
+    /signals/time     dimension scale (s); no /signals at all with output.traces: none
+    /signals/<name>   1-D float64, attrs units, long_name, dimension 'time': every signal the
+                      run's blocks declare (fsmrac_cli.simulation.blocks.Signal)
+    /signals/weights  (time, basis) where the controller records a weight vector
+    /signals/basis    the basis functions' labels (strings): the coordinate of 'basis'
+    /metrics/<name>   scalar dataset per metric (simulation.result.METRICS), attrs units,
+                      long_name; ``steps`` is an integer. The same values are attributes
+                      of /metrics (the 0.1 layout) for readers of that.
 """
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import platform
+import re
+import socket
 import tempfile
 from pathlib import Path
+from typing import Optional
 
 import numpy as np
 
 from . import __version__
 from .errors import OutputError
+from .quantities import component_words
+
+
+_HOST = re.sub(r"[^A-Za-z0-9-]", "-", socket.gethostname())[:40] or "host"
+
+
+def _tmp_prefix(path: Path) -> str:
+    """``.NAME.HOST-PID.``: who owns a temporary file, so a later writer can tell a dead one's."""
+    return f".{path.name}.{_HOST}-{os.getpid()}."
+
+
+def clean_stale(path: Path) -> list[Path]:
+    """Remove temporary siblings of ``path`` left by a writer that was killed.
+
+    A temporary file is ``.NAME.HOST-PID.XXXXXXXX.tmp``; it is stale when that
+    process no longer exists on this host, or when it has no owner in its name
+    (written before owners were recorded). Files of live writers, and of other
+    hosts, are left alone.
+    """
+    removed = []
+    try:
+        entries = os.listdir(path.parent)
+    except OSError:
+        return removed
+    head = f".{path.name}."
+    for entry in entries:
+        if not (entry.startswith(head) and entry.endswith(".tmp")):
+            continue
+        owner = re.fullmatch(r"(.+)-(\d+)\.[^.]+\.tmp", entry[len(head):])
+        if owner and (owner.group(1) != _HOST or _alive(int(owner.group(2)))):
+            continue
+        with contextlib.suppress(OSError):
+            os.unlink(path.parent / entry)
+            removed.append(path.parent / entry)
+    return removed
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    return True
 
 
 def atomic_path(path: Path):
-    """Context manager yielding a temporary sibling of ``path``; renamed onto it on success."""
-    import contextlib
+    """Context manager yielding a temporary sibling of ``path``; renamed onto it on success.
+    Temporary files of earlier writers of ``path`` that were killed are removed first."""
 
     @contextlib.contextmanager
     def manager():
         path.parent.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+        clean_stale(path)
+        fd, tmp = tempfile.mkstemp(prefix=_tmp_prefix(path), suffix=".tmp", dir=path.parent)
         os.close(fd)
         umask = os.umask(0)
         os.umask(umask)
@@ -75,12 +130,15 @@ def versions() -> dict[str, str]:
     }
 
 
-def write_result(result, path: Path) -> Path:
-    """Write one run to ``path`` atomically."""
+def write_result(result, path: Path, attrs: Optional[dict] = None) -> Path:
+    """Write one run to ``path`` atomically; ``attrs`` are added to the root attributes
+    (a sweep stores each run's ``seconds`` there)."""
     import h5py
 
     path = Path(path)
     scenario = result.scenario
+    # the stored config says where the run actually went (--out, a sweep's runs/ ...)
+    used = scenario.model_copy(update={"output": scenario.output.model_copy(update={"dir": str(path.parent)})})
     with atomic_path(path) as tmp:
         with h5py.File(tmp, "w") as f:
             f.attrs["fsmrac_version"] = __version__
@@ -88,54 +146,65 @@ def write_result(result, path: Path) -> Path:
             f.attrs["diverged_at"] = float("nan") if result.diverged_at is None else float(result.diverged_at)
             f.attrs["name"] = scenario.name
             f.attrs["controller"] = scenario.controller.kind
+            f.attrs["controller_label"] = component_words(scenario.controller)
+            f.attrs["output_dir"] = str(path.parent.resolve())
             for key, value in scenario.seeds().items():
                 f.attrs[key] = value
             for key, value in versions().items():
                 f.attrs[key] = value
+            for key, value in (attrs or {}).items():
+                f.attrs[key] = value
             f.attrs["design"] = json.dumps(result.design)
-            f.create_dataset("config", data=scenario.to_yaml(), dtype=h5py.string_dtype())
+            f.create_dataset("config", data=used.to_yaml(), dtype=h5py.string_dtype())
 
-            group = f.create_group("signals")
-            from .simulation.result import SIGNALS
+            f.attrs["code_hash"] = result.code_hash
+            f.attrs["divergence_reason"] = result.divergence_reason
+            from .simulation.result import METRICS
 
-            time = group.create_dataset("time", data=result.signals["time"])
-            time.attrs["units"], time.attrs["long_name"] = SIGNALS["time"]
-            time.make_scale("time")
-            for name, (units, long_name) in SIGNALS.items():
-                if name == "time":
-                    continue
-                ds = group.create_dataset(name, data=result.signals[name])
-                ds.attrs["units"], ds.attrs["long_name"] = units, long_name
-                ds.dims[0].attach_scale(time)
-            if result.weights is not None:
-                basis = group.create_dataset("basis", data=np.arange(len(result.basis_labels)))
-                basis.attrs["long_name"] = "basis function index"
-                basis.attrs["labels"] = ",".join(result.basis_labels)
-                basis.make_scale("basis")
-                ds = group.create_dataset("weights", data=result.weights)
-                ds.attrs["units"] = "rad"
-                ds.attrs["long_name"] = "adaptive weights W (" + ", ".join(result.basis_labels) + ")"
-                ds.dims[0].attach_scale(time)
-                ds.dims[1].attach_scale(basis)
+            if result.signals:  # output.traces: none stores metrics and status only
+                group = f.create_group("signals")
+                info = result.signal_info  # declared by the blocks of the run
+                time = group.create_dataset("time", data=result.signals["time"])
+                time.attrs["units"], time.attrs["long_name"] = info["time"]
+                time.make_scale("time")
+                for name, (units, long_name) in info.items():
+                    if name == "time":
+                        continue
+                    ds = group.create_dataset(name, data=result.signals[name])
+                    ds.attrs["units"], ds.attrs["long_name"] = units, long_name
+                    ds.dims[0].attach_scale(time)
+                if result.weights is not None:
+                    basis = group.create_dataset("basis", data=list(result.basis_labels), dtype=h5py.string_dtype())
+                    basis.attrs["long_name"] = "basis function"
+                    basis.make_scale("basis")
+                    ds = group.create_dataset("weights", data=result.weights)
+                    units, long_name = result.weights_info or ("rad", "adaptive weights W")
+                    ds.attrs["units"], ds.attrs["long_name"] = units, long_name
+                    ds.dims[0].attach_scale(time)
+                    ds.dims[1].attach_scale(basis)
 
             metrics = f.create_group("metrics")
             for key, value in result.metrics.items():
-                metrics.attrs[key] = float(value)
+                value = np.int64(value) if isinstance(value, (int, np.integer)) else float(value)
+                metrics.attrs[key] = value
+                ds = metrics.create_dataset(key, data=value)
+                ds.attrs["units"], ds.attrs["long_name"] = METRICS.get(key, ("", key))
     return path
 
 
 def read_result(path: Path) -> dict:
-    """Read a run file back: ``{"attrs", "config", "signals", "weights", "metrics"}``."""
+    """Read a run file back: ``{"attrs", "config", "signals", "weights", "basis", "metrics"}``."""
     import h5py
 
     with h5py.File(path, "r") as f:
-        group = f["signals"]
+        group = f["signals"] if "signals" in f else {}
         signals = {name: group[name][()] for name in group if name not in ("weights", "basis")}
         return {
             "attrs": {k: (v.decode() if isinstance(v, bytes) else v) for k, v in f.attrs.items()},
             "config": f["config"][()].decode() if isinstance(f["config"][()], bytes) else f["config"][()],
             "signals": signals,
             "weights": group["weights"][()] if "weights" in group else None,
-            "metrics": {k: float(v) for k, v in f["metrics"].attrs.items()},
+            "basis": [b.decode() if isinstance(b, bytes) else str(b) for b in group["basis"][()]] if "basis" in group else [],
+            "metrics": {k: (int(v) if isinstance(v, np.integer) else float(v)) for k, v in f["metrics"].attrs.items()},
         }
 

@@ -14,7 +14,7 @@ from __future__ import annotations
 from typing import Any, Literal
 
 import numpy as np
-from pydantic import Field, field_validator
+from pydantic import Field, PositiveFloat, field_validator
 
 from ..design.lyapunov import lyapunov_p
 from ..design.models import B_RIGID, adaptive_reference_model, with_angle_integral, zoh_discretise
@@ -22,15 +22,17 @@ from ..schema import ComponentConfig
 from ..simulation.blocks import Bound
 from .bases import BASES
 from .base import CONTROLLERS, ControllerLaw, DesignContext, LinearNominal, ReferenceModel, matrix_report
-from .updates import UPDATES, SigmaConfig
+from .updates import UPDATES
 
 
-def _component(registry, value, where: str):
+def _component(registry, value, where: str, default_kind=None):
     """A nested ``kind`` section (or a bare kind name) validated by its registry."""
     if isinstance(value, ComponentConfig):
         return value
     if isinstance(value, str):
         value = {"kind": value}
+    if isinstance(value, dict) and default_kind is not None:
+        value = {"kind": default_kind, **value}
     if not isinstance(value, dict):
         raise ValueError(f"{where}: expected a kind name or a section with a kind, got {value!r}; "
                          f"fix: use one of {', '.join(registry.names())}")
@@ -51,10 +53,10 @@ class AdaptiveConfig(ComponentConfig):
     """``controller: {kind: adaptive, basis: [...], gamma, R, update: {...}}``."""
 
     kind: Literal["adaptive"] = "adaptive"
-    basis: tuple[Any, ...] = ("state",)
+    basis: tuple[Any, ...] = Field(("state",), validate_default=True, description="parts: state, fourier")
     gamma: float = Field(ge=0, description="learning rate, Gamma = gamma I")
-    R: tuple[float, float] = (1000.0, 0.01)
-    update: Any = SigmaConfig()
+    R: tuple[PositiveFloat, PositiveFloat] = Field((1000.0, 0.01), description="diag(R) of (3.9), positive definite")
+    update: Any = Field({"kind": "sigma"}, validate_default=True, description="update rule: sigma")
 
     @field_validator("basis", mode="before")
     @classmethod
@@ -68,10 +70,22 @@ class AdaptiveConfig(ComponentConfig):
     @field_validator("update", mode="before")
     @classmethod
     def _update(cls, value):
-        return _component(UPDATES, value, "update")
+        return _component(UPDATES, value, "update", default_kind="sigma")
 
     def general(self) -> "AdaptiveConfig":
         return self
+
+    def label(self) -> str:
+        """``"adaptive [state + fourier] (σ leakage)"``: the parts, and the leakage when there is any."""
+        title = f"{super().label()} [{' + '.join(part.kind for part in self.basis)}]"
+        return leakage_label(title, getattr(self.update, "sigma", 0.0), getattr(self.update, "leakage", ""))
+
+
+def leakage_label(title: str, sigma: float, leakage: str) -> str:
+    """``"FS-MRAC (σ leakage)"``: the title, and which leakage (4.29) when there is any."""
+    if sigma <= 0:
+        return title
+    return f"{title} ({'σ' if leakage == 'sigma' else 'γσ'} leakage)"
 
 
 class AdaptiveLaw(ControllerLaw):

@@ -5,7 +5,7 @@ from __future__ import annotations
 from typing import Literal
 
 import numpy as np
-from pydantic import field_validator
+from pydantic import ConfigDict, field_validator
 
 from ..design.mfc import design_mfc
 from ..design.models import with_angle_integral, zoh_discretise
@@ -16,14 +16,17 @@ from .base import CONTROLLERS, ControllerLaw, DesignContext, LinearNominal, Refe
 class MfcConfig(ComponentConfig):
     """``controller: {kind: mfc, Qz: [0.1, 100, 1, 1, 1000, 1]}``, weights of z (2.20)."""
 
+    model_config = ConfigDict(title="MFC")
+
     kind: Literal["mfc"] = "mfc"
     Qz: tuple[float, float, float, float, float, float] = (0.1, 100.0, 1.0, 1.0, 1000.0, 1.0)
 
     @field_validator("Qz")
     @classmethod
     def _weights(cls, value):
-        if min(value) < 0 or value[5] <= 0:
-            raise ValueError("weights must be >= 0 and the last (on uc) > 0")
+        if min(value) < 0 or value[5] <= 0 or max(value) > 1e12:
+            raise ValueError("weights must be >= 0, at most 1e12 (the Riccati solver overflows beyond), "
+                             "and the last (on uc) > 0")
         return value
 
 

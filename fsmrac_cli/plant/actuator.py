@@ -78,10 +78,23 @@ class SecondOrderActuatorConfig(ComponentConfig):
     """``actuator: {kind: second_order, omega: 50.0, zeta: 0.7}`` (rad/s, -)."""
 
     kind: Literal["second_order"] = "second_order"
-    omega: float = Field(50.0, gt=0)
-    zeta: float = Field(0.7, gt=0)
-    limit_deg: Optional[float] = Field(None, gt=0, description="deg, position limit |u| <= limit; none = no limit")
-    rate_limit_deg_s: Optional[float] = Field(None, gt=0, description="deg/s, rate limit |u'| <= limit; none = no limit")
+    omega: float = Field(50.0, gt=0, description="rad/s, natural frequency",
+                         json_schema_extra={"units": "rad/s", "symbol": "ω_c"})
+    zeta: float = Field(0.7, gt=0, description="damping ratio", json_schema_extra={"units": "1", "symbol": "ζ_c"})
+    limit_deg: Optional[float] = Field(None, gt=0, description="deg, position limit |u| <= limit; none = no limit",
+                                       json_schema_extra={"units": "deg", "symbol": "u_max"})
+    rate_limit_deg_s: Optional[float] = Field(None, gt=0, description="deg/s, rate limit |u'| <= limit; none = no limit",
+                                              json_schema_extra={"units": "deg/s", "symbol": "u'_max"})
+
+    def preflight(self, scenario) -> list[str]:
+        """Classic RK4 is stable on a real pole only for |lambda h| < 2.78: the fastest pole
+        of (2.6), ``omega (zeta + sqrt(zeta^2 - 1))`` (or ``omega`` if underdamped), must allow the plant step."""
+        fastest = self.omega * (self.zeta + math.sqrt((self.zeta - 1.0) * (self.zeta + 1.0)) if self.zeta > 1.0 else 1.0)
+        if not fastest * scenario.plant_step < 2.5:
+            return [f"omega: the actuator's fastest pole ({fastest:.4g} rad/s, omega and zeta) times plant_step "
+                    f"({scenario.plant_step:g} s) is {fastest * scenario.plant_step:.3g}, beyond RK4's stable 2.5; "
+                    f"fix: lower actuator.omega or actuator.zeta, or plant_step below {2.5 / fastest:.3g} s"]
+        return []
 
 
 def build_second_order(config: SecondOrderActuatorConfig) -> ActuatorModel:

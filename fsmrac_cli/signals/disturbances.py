@@ -13,7 +13,7 @@ from dataclasses import dataclass
 from typing import Literal
 
 import numpy as np
-from pydantic import Field
+from pydantic import Field, model_validator
 
 from ..registry import Registry
 from ..schema import ComponentConfig, deg
@@ -57,17 +57,53 @@ class ExternalDisturbance:
 
 class FilteredGustConfig(ComponentConfig):
     """Band-limited random gust (Figure 2.18): seeded white noise on a fixed grid,
-    Butterworth-filtered, scaled so that its largest |value| over the first
-    ``peak_window`` seconds equals ``peak_deg``."""
+    filtered, scaled so that its largest |value| over the first ``peak_window``
+    seconds equals ``peak_deg``.
+
+    The thesis says only that the gust was made "by filtering out high frequency
+    content", that its "peak frequencies ... are around 1 rad/s" and that it peaks
+    near +10 and -15 deg. How it was filtered is a reading (SPEC §2); ``shape``
+    names the three that fit the words, each centred on ``corner`` (rad/s):
+
+    - ``lowpass`` (default, the shipped scenarios): Butterworth low-pass of
+      ``order`` with its -3 dB corner at ``corner``; spectrum flat below it.
+    - ``resonant``: second-order low-pass whose power spectrum peaks at
+      ``corner`` (damping ``damping``, default 0.2: an 8.1 dB peak); falls at
+      -40 dB/decade above, flat (8.1 dB below the peak) far below.
+    - ``bandpass``: Butterworth band-pass of ``order`` from ``corner / 2`` to
+      ``2 corner`` (geometric centre ``corner``); +20 ``order`` dB/decade below.
+
+    Scaling convention, every shape: the largest *absolute* value over the window
+    is ``peak_deg`` (15 deg, the larger of the thesis's +10 / -15 deg peaks). A
+    single positive scale cannot set both signed peaks, and an offset would add a
+    constant gust the thesis does not describe; the sign pattern is the seed's.
+    """
 
     kind: Literal["filtered_gust"] = "filtered_gust"
     seed: int = Field(1, ge=0)
-    corner: float = Field(1.0, gt=0, description="rad/s")
+    corner: float = Field(1.0, gt=0, description="rad/s: low-pass corner, resonant peak or band-pass centre")
     peak_deg: float = Field(15.0, ge=0)
-    order: int = Field(2, ge=1, le=8)
-    shape: Literal["lowpass", "bandpass"] = "lowpass"
+    order: int = Field(2, ge=1, le=8, description="Butterworth order (lowpass, bandpass); resonant is second order")
+    shape: Literal["lowpass", "resonant", "bandpass"] = "lowpass"
+    damping: float = Field(0.2, gt=0, lt=0.7071, description="zeta of the resonant shape")
     grid: float = Field(0.01, gt=0, description="s, gust table step")
     peak_window: float = Field(50.0, gt=0, description="s, window the peak is scaled over")
+
+    table_fields = ("grid", "peak_window")
+
+    @model_validator(mode="after")
+    def _below_nyquist(self):
+        nyquist = math.pi / self.grid  # rad/s
+        if not self.corner < nyquist:
+            raise ValueError(
+                f"disturbance.corner, disturbance.grid: corner {self.corner:g} rad/s is not below the gust grid's Nyquist frequency "
+                f"pi / grid = {nyquist:g} rad/s; fix: lower corner or refine grid (e.g. grid: {math.pi / (4 * self.corner):.3g})"
+            )
+        return self
+
+    def table_samples(self, duration: float) -> float:
+        """Samples of :func:`gust_table` (float arithmetic: no overflow for any grid)."""
+        return max(duration, self.peak_window) / self.grid + 2
 
 
 class SineDisturbanceConfig(ComponentConfig):
@@ -77,6 +113,14 @@ class SineDisturbanceConfig(ComponentConfig):
     amplitude: float = 0.2
     omega: float = Field(1.0, gt=0, description="rad/s")
     phase_deg: float = 0.0
+
+    def preflight(self, scenario) -> list[str]:
+        """The sinusoid must be resolved by the RK4 stages (half the plant step apart)."""
+        nyquist = math.pi / scenario.plant_step
+        if not self.omega < nyquist:
+            return [f"omega: {self.omega:g} rad/s is not below the plant step's Nyquist frequency pi / plant_step = "
+                    f"{nyquist:.4g} rad/s; fix: lower omega or plant_step"]
+        return []
 
 
 class NoDisturbanceConfig(ComponentConfig):
@@ -97,7 +141,7 @@ def gust_table(config: FilteredGustConfig, duration: float) -> np.ndarray:
     The draw is sequential and the filter causal, so the first samples do not
     depend on ``duration``; the scaling uses the fixed window only.
     """
-    from .filters import butterworth_sos, sosfilt
+    from .filters import butterworth_sos, resonant_sos, sosfilt
 
     length = int(math.ceil(max(duration, config.peak_window) / config.grid)) + 2
     white = generator(config.seed, "gust").standard_normal(length)
@@ -107,6 +151,8 @@ def gust_table(config: FilteredGustConfig, duration: float) -> np.ndarray:
         raise ValueError("corner above the gust grid's Nyquist frequency")
     if config.shape == "lowpass":
         sos = butterworth_sos(config.order, corner_hz, sample_rate_hz, "lowpass")
+    elif config.shape == "resonant":
+        sos = resonant_sos(corner_hz, config.damping, sample_rate_hz)
     else:
         band = (corner_hz / 2.0, min(corner_hz * 2.0, 0.45 * sample_rate_hz))
         sos = butterworth_sos(config.order, band, sample_rate_hz, "bandpass")
@@ -119,7 +165,7 @@ def gust_table(config: FilteredGustConfig, duration: float) -> np.ndarray:
 def build_filtered_gust(config: FilteredGustConfig) -> Realiser:
     return Realiser(
         lambda duration: ExternalDisturbance(config.grid, gust_table(config, duration)),
-        f"gust (corner {config.corner:g} rad/s, peak {config.peak_deg:g} deg, seed {config.seed})",
+        f"{config.shape} gust (centre {config.corner:g} rad/s, peak {config.peak_deg:g} deg, seed {config.seed})",
     )
 
 
@@ -137,3 +183,8 @@ DISTURBANCES: Registry[Realiser] = Registry("disturbance")
 DISTURBANCES.register("filtered_gust", FilteredGustConfig, build_filtered_gust, "filtered random gust")
 DISTURBANCES.register("sine", SineDisturbanceConfig, build_sine_disturbance, "sinusoidal disturbance")
 DISTURBANCES.register("none", NoDisturbanceConfig, build_no_disturbance, "no external disturbance")
+
+from .turbulence import DrydenRollConfig, build_dryden_roll  # noqa: E402  (it builds ExternalDisturbance)
+
+DISTURBANCES.register("dryden_roll", DrydenRollConfig, build_dryden_roll,
+                      "MIL-F-8785C Dryden roll-rate turbulence through roll damping")

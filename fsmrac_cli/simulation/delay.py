@@ -57,8 +57,8 @@ class DelayedSensorBlock(SensorBlock):
 
     locals = ("p_d", "phi_d")
 
-    def __init__(self, noise, steps: int, initial_state) -> None:
-        super().__init__(noise)
+    def __init__(self, noise, sample_time: float, steps: int, initial_state) -> None:
+        super().__init__(noise, sample_time)
         self.steps = int(steps)
         self.initial = (float(initial_state[0]), float(initial_state[1]))
 
@@ -81,4 +81,6 @@ def sensor_block(noise, scenario, initial_state) -> SensorBlock:
     """The plain sensor, or the delayed one when ``delay.measurement > 0``."""
     delay = getattr(scenario, "delay", None)
     steps = delay_steps(delay.measurement, scenario.plant_step) if delay is not None else 0
-    return DelayedSensorBlock(noise, steps, initial_state) if steps > 0 else SensorBlock(noise)
+    if steps > 0:
+        return DelayedSensorBlock(noise, scenario.sample_time, steps, initial_state)
+    return SensorBlock(noise, scenario.sample_time)

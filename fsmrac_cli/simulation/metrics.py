@@ -11,14 +11,14 @@ import math
 
 import numpy as np
 
-#: name -> (units, meaning), in the order tables show them
+#: name -> (units, long_name), in the order tables show them
 METRICS: dict[str, tuple[str, str]] = {
-    "rms_error_deg": ("deg", "RMS of roll angle - reference roll angle"),
-    "max_error_deg": ("deg", "largest |roll angle - reference roll angle|"),
-    "rms_aileron_deg": ("deg", "RMS of the actuated aileron"),
-    "rms_estimation_error": ("rad/s^2", "RMS of uad - (Delta + delta_ex); NaN for a law without adaptive input"),
-    "final_weight_norm": ("rad", "|W| at the end; NaN for a law without weights"),
-    "steps": ("1", "plant steps the metrics cover (an integer)"),
+    "rms_error_deg": ("deg", "RMS tracking error φ − φ_r"),
+    "max_error_deg": ("deg", "max |φ − φ_r|"),
+    "rms_aileron_deg": ("deg", "RMS aileron u"),
+    "rms_estimation_error": ("rad", "RMS of uad − matched disturbance (equivalent aileron); NaN without adaptation"),
+    "final_weight_norm": ("rad", "final ‖W‖; NaN without weights"),
+    "steps": ("1", "plant steps simulated (an integer)"),
 }
 #: the float-valued metrics (what sweeps summarise and expectations may bound)
 SUMMARY_METRICS = tuple(name for name in METRICS if name != "steps")
