@@ -2,6 +2,7 @@
 the scenario schema, help texts."""
 
 import json
+import re
 from pathlib import Path
 
 import h5py
@@ -101,7 +102,7 @@ def test_list_components_from_the_registry():
     result = runner.invoke(app, ["list", "actuator"])
     assert result.exit_code == 0, result.output
     assert "second_order (default) - second-order aileron actuator (2.6)" in result.output
-    assert "omega  float  50   rad/s  > 0  natural frequency" in result.output
+    assert re.search(r"omega +float +50 +rad/s +> 0 +natural frequency", result.output)
     listing = json.loads(runner.invoke(app, ["list", "--json"]).output)
     assert list(listing)[:6] == ["plant", "actuator", "command", "disturbance", "noise", "controller"]
     from fsmrac_cli.registry import FAMILIES
