@@ -67,8 +67,10 @@ def test_mfc_sample_time_bracket_contains_the_switch_and_the_linear_prediction()
 
 
 def test_exact_delay_margin_agrees_with_a_pade_closed_loop():
+    from fsmrac_cli.simulation import design_law
+
     scenario = load_scenario(CONFIGS / "challenge.yaml")
-    a, b, c = _adaptive_loop(scenario)
+    a, b, c = _adaptive_loop(scenario, design_law(scenario))
     tau = exact_delay_margin(a, b, c)["delay_margin"]
     assert tau == pytest.approx(0.041673, rel=1e-4)
 

@@ -16,13 +16,21 @@ from fsmrac_cli.plant.delta_wing import THESIS_WING_ROCK
 
 from conftest import CONFIGS, make
 
-# Elzebda, Nayfeh & Mook alpha = 25 deg (LITERATURE.md §2): [phi, p, |phi| p, |p| p, phi^3]
-ELZEBDA = 1e-3 * np.array([-18.59521, 15.162375, -62.45153, 9.54708, 21.45291])
+def _plant(preset):
+    from fsmrac_cli.plant import PLANTS
+
+    scenario = make(plant={"preset": preset})
+    return PLANTS.get(scenario.plant.kind).build(scenario.plant)
 
 
 @njit
 def elzebda(p, phi, w):
+    """An independent transcription of Elzebda-Nayfeh-Mook (LITERATURE.md section 2), for the
+    tests that need a model outside a scenario."""
     return w[0] * phi + w[1] * p + w[2] * abs(phi) * p + w[3] * abs(p) * p + w[4] * phi**3
+
+
+ELZEBDA = 1e-3 * np.array([-18.59521, 15.162375, -62.45153, 9.54708, 21.45291])
 
 
 def _reference_cycle(rhs, phi0, t_end):
@@ -39,21 +47,30 @@ def _reference_cycle(rhs, phi0, t_end):
     return t1 - t0, np.max(np.abs(x[0])), np.max(np.abs(x[1]))
 
 
-def test_elzebda_limit_cycle_matches_an_independent_integration():
-    result = open_loop(elzebda, ELZEBDA, 0.1)
+@pytest.mark.parametrize("preset, amplitude, period", [("elzebda_nayfeh_mook_25", 0.6076, 56.14),
+                                                        ("tarn_hsu_25", 0.5979, 56.24)])
+def test_literature_limit_cycles_match_an_independent_integration(preset, amplitude, period):
+    plant = _plant(preset)
+    f, params = wing_rock_evaluation(plant)
+    result = open_loop(f, params, 0.1)
     assert result.behaviour == "limit_cycle"
-    period, amp_phi, amp_p = _reference_cycle(
-        lambda t, x: [x[1], elzebda(x[1], x[0], ELZEBDA)], 0.1, result.end_time)
-    assert result.period == pytest.approx(period, rel=1e-5)
-    assert result.amplitude_roll_angle == pytest.approx(amp_phi, rel=1e-5)
-    assert result.amplitude_roll_rate == pytest.approx(amp_p, rel=1e-5)
-    # LITERATURE.md §1: "a limit cycle of about 0.6 rad in phi"
-    assert result.amplitude_roll_angle == pytest.approx(0.6076, abs=1e-4)
-    assert result.period == pytest.approx(56.14, abs=0.01)
+    reference = _reference_cycle(lambda t, x: [x[1], plant.moment(x[1], x[0])], 0.1, result.end_time)
+    assert result.period == pytest.approx(reference[0], rel=1e-5)
+    assert result.amplitude_roll_angle == pytest.approx(reference[1], rel=1e-5)
+    assert result.amplitude_roll_rate == pytest.approx(reference[2], rel=1e-5)
+    # LITERATURE.md section 1: "a limit cycle of about 0.6 rad in phi"
+    assert result.amplitude_roll_angle == pytest.approx(amplitude, abs=1e-4)
+    assert result.period == pytest.approx(period, abs=0.01)
+
+
+def test_the_preset_is_the_literature_model():
+    f, params = wing_rock_evaluation(_plant("elzebda_nayfeh_mook_25"))
+    for p, phi in [(0.3, -0.7), (-1.1, 0.4), (0.05, 2.0)]:
+        assert f(p, phi, params) == pytest.approx(elzebda(p, phi, ELZEBDA), rel=1e-14)
 
 
 def test_thesis_model_escapes_in_finite_time_as_solve_ivp_does():
-    f, params = wing_rock_evaluation(_thesis_plant())
+    f, params = wing_rock_evaluation(_plant("thesis"))
     result = open_loop(f, params, 0.1)
     assert result.behaviour == "escape"
 
@@ -67,11 +84,10 @@ def test_thesis_model_escapes_in_finite_time_as_solve_ivp_does():
     assert abs(result.escape_time - reference) <= result.step
 
 
-def _thesis_plant():
-    from fsmrac_cli.plant import PLANTS
-
-    scenario = make()
-    return PLANTS.get(scenario.plant.kind).build(scenario.plant)
+def test_chowdhary_johnson_escapes_too():
+    f, params = wing_rock_evaluation(_plant("chowdhary_johnson"))
+    result = open_loop(f, params, 0.1)
+    assert result.behaviour == "escape" and result.escape_time == pytest.approx(8.109, abs=2e-3)
 
 
 def test_a_damped_model_comes_to_rest_and_the_linearisation_is_exact_for_it():

@@ -117,14 +117,20 @@ def search_range(stable: Callable[[float], bool], nominal: float, factor: float,
 # ---------------------------------------------------------------------------
 # the loops
 # ---------------------------------------------------------------------------
-def _adaptive_loop(scenario, actuator_omega=None):
-    controller = scenario.controller
-    gain = controller.gamma * (controller.N + 1) if controller.kind == "fsmrac" else 0.0
-    rate = (controller.gamma * controller.sigma if controller.leakage == "gamma_sigma" else controller.sigma) \
-        if controller.kind == "fsmrac" else 1.0
+def _adaptive_loop(scenario, law, actuator_omega=None):
+    """The loop of :func:`~fsmrac_cli.analysis.stability.adaptive_loop` for the scenario's own law
+    (its leakage form), asked of the law, never of its kind; the nominal loop if it has no
+    linearisation at W = 0."""
+    linear = law.linearisation()
+    if linear is not None:
+        form = getattr(getattr(law, "update", None), "config", None)
+        form = getattr(form, "leakage", "sigma")
+        gain, rate, r_diag = linear["gamma"] * linear["basis_norm2"], linear["rates"][form], linear["R"]
+    else:
+        gain, rate, r_diag = 0.0, 1.0, getattr(law, "r_diag", (1000.0, 0.01))
     omega = scenario.actuator.omega if actuator_omega is None else actuator_omega
     return adaptive_loop(omega, scenario.actuator.zeta, scenario.reference.omega, scenario.reference.zeta,
-                         controller.R, gain, rate)
+                         r_diag, gain, rate)
 
 
 def _mfc_open_loop(design, actuator_omega, actuator_zeta, effectiveness=1.0):
@@ -180,10 +186,12 @@ def _zoh_stable(a, b, c, sample_time: float) -> bool:
 
 def linear_predictions(scenario) -> dict:
     """Predicted margins, keyed as :func:`fsmrac_cli.analysis.margins.margin_specs` names them."""
-    kind = scenario.controller.kind
+    from ..simulation import design_law
+
+    law = design_law(scenario)
     out: dict = {}
     w0, z0 = scenario.actuator.omega, scenario.actuator.zeta
-    if kind == "mfc":
+    if law.uses_mfc_design:
         design = mfc_design_for(scenario)
         a, b = _mfc_open_loop(design, w0, z0)
         c = design.K
@@ -208,10 +216,12 @@ def linear_predictions(scenario) -> dict:
                                  "method": "eigenvalues, design at the nominal actuator"}
         out["sample_time"] = {"value": largest_stable_sample_time(design), "method": "ZOH-sampled 9-state loop"}
         return out
-    a, b, c = _adaptive_loop(scenario)
+    if not law.adaptive:
+        return out  # a law with neither the MFC design nor an adaptive loop: no linear prediction
+    a, b, c = _adaptive_loop(scenario, law)
     loop = exact_delay_margin(a, b, c)
     note = "linearised adaptive loop of analysis/stability.py" + (
-        " (MRAC: the nominal loop, W' beta(x) vanishes at W = 0)" if kind == "mrac" else "")
+        "" if law.linearisation() is not None else " (the nominal loop: W' beta(x) vanishes at W = 0)")
     for name in ("delay_command", "delay_measurement"):
         out[name] = {"value": loop["delay_margin"], "method": f"exact delay in L(jw), {note}", **loop}
 
@@ -221,7 +231,7 @@ def linear_predictions(scenario) -> dict:
     out["effectiveness_up"] = {**search_range(gain_stable, 1.0, 2.0, 1e4), "method": f"eigenvalues, {note}"}
 
     def actuator_stable(omega):
-        a_s, b_s, c_s = _adaptive_loop(scenario, omega)
+        a_s, b_s, c_s = _adaptive_loop(scenario, law, omega)
         return closed_loop_stable(a_s - b_s @ c_s)
     out["actuator_omega"] = {**search_range(actuator_stable, w0, 0.5, 1e-3), "method": f"eigenvalues, {note}"}
     out["sample_time"] = {**search_range(lambda dt: _zoh_stable(a, b, c, dt), scenario.sample_time, 2.0, 10.0),

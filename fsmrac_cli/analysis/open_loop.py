@@ -16,7 +16,8 @@ it is integrated by classic RK4 at a fixed step, and classified:
 
 Times are in the plant's time unit (s for the thesis's plant; nondimensional for
 the literature's models). The wing-rock moment is the plant component's own
-compiled evaluation (:func:`wing_rock_evaluation`): no formula is repeated here.
+expression, compiled (:func:`wing_rock_evaluation`): no formula is repeated here.
+The aileron is at zero, so ``L_delta`` does not enter.
 """
 
 from __future__ import annotations
@@ -33,14 +34,23 @@ DEFAULT_INITIAL_ROLL_ANGLE = 0.1
 
 
 def wing_rock_evaluation(plant):
-    """``(f, params)`` with ``f(p, phi, params)`` the plant's compiled Delta (rad/s^2).
+    """``(f, params)`` with ``f(p, phi, params)`` the plant's Delta (rad/s^2), compiled.
 
-    Adapter to the plant component until the general wing-rock form lands: the
-    thesis's (2.4) as evaluated by the simulation kernel.
+    The expression is the plant component's own (:func:`fsmrac_cli.plant.delta_wing.term_sum`
+    over its terms), compiled once per term list.
     """
-    from ..simulation.kernel import wing_rock
+    from ..plant.delta_wing import term_sum
 
-    return wing_rock, np.ascontiguousarray(plant.wing_rock, dtype=float)
+    terms = tuple(plant.terms)
+    if terms not in _COMPILED:
+        text = term_sum(terms, [f"w[{i}]" for i in range(len(terms))], "phi", "p")
+        namespace: dict = {}
+        exec(f"def delta(p, phi, w):\n    return {text}\n", {"abs": abs}, namespace)  # noqa: S102 (our own text)
+        _COMPILED[terms] = njit(namespace["delta"])
+    return _COMPILED[terms], np.ascontiguousarray(plant.weights, dtype=float)
+
+
+_COMPILED: dict = {}
 
 
 @dataclass(frozen=True)
