@@ -184,6 +184,10 @@ class _Search:
             for _ in range(k):
                 beyond = value > s.limit if s.direction > 0 else value < s.limit
                 if beyond:
+                    # the limit itself is the last probe, once
+                    last = self._snap(s.limit)
+                    if self.good != last and not any(v == last for v, _, _ in self.probes) and last not in out:
+                        out.append(last)
                     break
                 out.append(self._snap(value))
                 value *= factor
