@@ -53,7 +53,7 @@ def test_shipped_sweep_files_resolve():
     sizes = {}
     for path in sorted((CONFIGS / "sweeps").glob("*.yaml")):
         sizes[path.stem] = len(load_sweep(path).runs)
-    assert sizes == {"actuator": 36, "actuator_sample_time": 24, "dryden": 36, "gusts": 9, "monte_carlo": 96,
+    assert sizes == {"actuator": 36, "actuator_sample_time": 24, "delay_gamma": 16, "dryden": 36, "gusts": 9, "monte_carlo": 96,
                      "sample_time": 24, "gust_spectrum": 648, "readings_actuator": 432, "readings_challenge": 768,
                      "readings_no_gust": 64, "readings_sample_time": 576}
 

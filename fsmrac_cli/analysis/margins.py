@@ -369,8 +369,11 @@ def plot_sweep_margins(sweep: dict, margin: str, path, scenario=None):
         if open_.any():
             opened = True
             ax.plot(x[open_], low[open_], "^", color=color)
-    for x, label in failed:
-        ax.axvline(x, color="grey", ls=":", lw=1, label=f"{label}: nominal run not ok")
+    labelled = set()
+    for x, label in failed:  # one legend entry per group
+        text = f"{label}: nominal run not ok"
+        ax.axvline(x, color="grey", ls=":", lw=1, label=None if text in labelled else text)
+        labelled.add(text)
     values = [p["values"][numeric] for p in sweep["points"]]
     xq = key_quantity(numeric, scenario)
     if min(values) > 0 and max(values) / min(values) > 10:
