@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import codecs
 import copy
+import functools
 import errno
 import math
 import os
@@ -309,8 +310,9 @@ def _check_expansion(root, where: str) -> None:
             height[key] = 1 + max((height[id(k)] for k in kids), default=0)
             if size[key] > MAX_VALUES:
                 raise ConfigError(
-                    f"{where}: line {node.start_mark.line + 1}: aliases expand to more than {MAX_VALUES} values "
-                    "(a YAML alias bomb?). Fix: write the values out; scenario files need no aliases.")
+                    f"{where}: line {node.start_mark.line + 1}: more than {MAX_VALUES} values once aliases are "
+                    "expanded (a YAML alias bomb, or a huge list). Fix: a scenario has a few dozen values; remove "
+                    "the aliases or the long list.")
             if height[key] > MAX_DEPTH:
                 raise ConfigError(
                     f"{where}: line {node.start_mark.line + 1}: nested deeper than {MAX_DEPTH} levels "
@@ -366,6 +368,9 @@ def parse_yaml(text: str, where: str) -> Any:
         if character is not None and getattr(exc, "position", None) is not None:
             code = character if isinstance(character, int) else ord(character[:1] or "\0")
             problem = f"character {code:#x} is not allowed in YAML"
+        if "nesting depth" in problem and mark is not None:  # libyaml's own limit, reached while scanning
+            raise ConfigError(f"{where}: line {mark.line + 1}: nested deeper than {MAX_DEPTH} levels. "
+                              "Fix: flatten the structure; scenario files nest 3 levels.") from None
         if "tag" in problem and "constructor" in problem:
             problem += "; tags (!!python/..., !custom) are not accepted"
         raise ConfigError(
@@ -563,6 +568,8 @@ def _fix(error: dict, model: Optional[type], field: str) -> str:
     if kind in bounds:
         limit = next(iter(ctx.values()))
         return f"use a value {bounds[kind]} {limit:g}" if isinstance(limit, (int, float)) else f"use a value {bounds[kind]} {limit}"
+    if kind == "int_range":
+        return "use a whole number below 2**63 (9.2e18)"
     if kind.startswith("float") or kind.startswith("int"):
         return "use a number" if kind.startswith("float") else "use a whole number"
     if kind in ("too_short", "too_long", "tuple_type", "list_type"):
@@ -609,7 +616,8 @@ def _messages(errors: list, source: Path, prefix: tuple, model: Optional[type]) 
                 out.append(f"{source}: {text.strip()}. Fix: {fix.strip()}.")
                 continue
         value = error.get("input")
-        got = "" if error["type"] == "missing" else f", got {short(value)}"
+        shown = str(value).lower() if isinstance(value, bool) else short(value)
+        got = "" if error["type"] == "missing" else f", got {shown}"
         out.append(f"{source}: {field}: {message[0].lower() + message[1:]}{got}. Fix: {_fix(error, owner, field)}.")
     return out
 
@@ -666,13 +674,19 @@ def validate_scenario(data: dict, source: Path) -> Scenario:
 # checks before a run: design, cross-section relations, resources
 # ---------------------------------------------------------------------------
 def _build_law(scenario: Scenario):
-    """The controller law of ``scenario`` (design only: nothing tabulated, nothing drawn)."""
+    """The controller law of ``scenario`` (design only: nothing tabulated, nothing drawn).
+    Cached on what it depends on: a sweep over seeds designs each controller once."""
+    return _design(scenario.controller, scenario.actuator, scenario.reference, scenario.sample_time,
+                   scenario.plant_step)
+
+
+@functools.lru_cache(maxsize=256)
+def _design(controller, actuator_config, reference, sample_time: float, plant_step: float):
     from .controllers import DesignContext
 
-    actuator = ACTUATORS.get(scenario.actuator.kind).build(scenario.actuator)
-    context = DesignContext(actuator, scenario.reference.omega, scenario.reference.zeta,
-                            scenario.sample_time, scenario.plant_step)
-    return CONTROLLERS.get(scenario.controller.kind).build(scenario.controller, context)
+    actuator = ACTUATORS.get(actuator_config.kind).build(actuator_config)
+    context = DesignContext(actuator, reference.omega, reference.zeta, sample_time, plant_step)
+    return CONTROLLERS.get(controller.kind).build(controller, context)
 
 
 def _finite(value) -> bool:
