@@ -30,6 +30,7 @@ from .errors import ConfigError, UnknownComponentError
 from .plant import ACTUATORS, PLANTS
 from .registry import Registry
 from .schema import ComponentConfig, Section
+from .simulation.delay import DelayConfig, check_delays
 from .signals import COMMANDS, DISTURBANCES, NOISES
 
 #: libyaml's emitter when present (10x faster than the pure-Python one; same output).
@@ -151,6 +152,7 @@ class Scenario(Section):
     controller: ComponentConfig
     output: OutputConfig = OutputConfig()
     simulation: SimulationConfig = SimulationConfig()
+    delay: DelayConfig = DelayConfig()
     expect: Optional[Expectations] = None
     limits: LimitsConfig = LimitsConfig()
 
@@ -194,6 +196,7 @@ class Scenario(Section):
                 f"{fastest:.4g} rad/s) must lie in [1e-06, pi / sample_time = {nyquist:.4g}) rad/s for a sampled "
                 "reference model to mean something; fix: use e.g. omega 0.4, zeta 0.707"
             )
+        check_delays(self.delay, self.plant_step)
         return self
 
     # -- derived quantities -------------------------------------------------
