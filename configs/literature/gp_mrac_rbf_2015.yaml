@@ -4,24 +4,24 @@
 #
 # Same: preset chowdhary_johnson (L_delta = 1), x0 = [phi, p] = [3 rad, 6 rad/s],
 # pulses r = 2, -3, 3, -2 rad at 15, 25, 35, 45 s (2 s each), reference wn = 3 rad/s,
-# zeta = 0.5, controller period 0.005 s, 50 s, measurement noise s.d. 0.01 (here on
-# the roll rate, per sample), Gamma_W = 10.
+# zeta = 0.5, PD + approximate inversion Kp = Kd = 1.2, 100 Gaussian RBF centres on
+# [-1, 1]^2 of width 0.3, Gamma_W = 10, projection bound 7, measurement noise s.d. 0.01,
+# controller period 0.005 s, 50 s.
 # Differs:
-# - the adaptive basis: the model's own six terms instead of 100 Gaussian RBF centres on
-#   [-1, 1]^2 (width 0.3) with projection (bound 7): fsmrac has no RBF basis or projection;
-# - the nominal law: fsmrac's (3.19) state feedback to the reference model instead of
-#   PD + approximate inversion with Kp = Kd = 1.2 (see concurrent_learning_2011.yaml);
-# - the roll angle fed back is the true angle (the source measures it with noise too);
-# - RK4 at 1e-3 s through a 200 rad/s, zeta 0.7 actuator (the source: none, Euler).
-# - the reference model starts at rest, the plant at x0 = 172 deg (this run: ok, RMS error
-#   39.6 deg, most of it the initial transient).
-output: {plots: true, decimate: 10}
+# - the RBF basis here has a bias term first (fsmrac's rbf part with bias: true);
+#   projection in Chowdhary's form (epsilon 0.1);
+# - the noise is on the roll rate only, per sample, and the angle fed back is the true
+#   angle (the source measures both with noise);
+# - an actuator (200 rad/s, zeta 0.7) and RK4 at 1e-3 s (the source: none, Euler);
+#   the reference model starts at rest (the plant at 172 deg);
+# - the control is the pseudo-control of p' = u + Delta, so no 90 deg aileron bound.
+# This run: ok, RMS error 36.5 deg (most of it the transient from 172 deg), |W| 7.16 at 50 s.
 name: literature_gp_mrac_rbf_2015
 duration: 50.0
 plant_step: 1.0e-3
 sample_time: 5.0e-3
 plant: {kind: delta_wing_roll, preset: chowdhary_johnson,
-        initial_roll_angle_deg: 171.88733853924697, initial_roll_rate_deg: 343.77467707849394}
+        initial_roll_angle_deg: 171.88733853924697, initial_roll_rate_deg: 343.77467707849394}  # 3 rad, 6 rad/s
 actuator: {kind: second_order, omega: 200.0, zeta: 0.7}
 command: {kind: pulses, pulses: [{start: 15.0, duration: 2.0, value_deg: 114.59155902616465},
                                  {start: 25.0, duration: 2.0, value_deg: -171.88733853924697},
@@ -30,8 +30,11 @@ command: {kind: pulses, pulses: [{start: 15.0, duration: 2.0, value_deg: 114.591
 disturbance: {kind: none}
 noise: {kind: gaussian, variance: 1.0e-4, seed: 2, feedback_angle: "true"}
 reference: {omega: 3.0, zeta: 0.5}
-controller: {kind: adaptive, basis: [{kind: state, terms: ["1", phi, p, "|phi|p", "|p|p", "phi^3"]}],
-             gamma: 10.0, R: [1.0, 1.0], update: {kind: sigma, sigma: 0.0}}
-
-# the control is the pseudo-control of p' = u + Delta (L_delta = 1), not a surface angle: no 90 deg bound
+controller:
+  kind: adaptive
+  basis: [{kind: rbf, grid: {phi: [-1.0, 1.0, 10], p: [-1.0, 1.0, 10]}, width: 0.3, bias: true}]
+  gamma: 10.0
+  nominal: {kind: pd_inversion, Kp: 1.2, Kd: 1.2, Q: [1.0, 1.0]}
+  update: {kind: projection, bound: 7.0, epsilon: 0.1, form: chowdhary}
 simulation: {max_roll_angle_deg: 3600.0, max_roll_rate_deg_s: 1.0e5, max_aileron_deg: 1.0e5}
+output: {plots: true, decimate: 10}
