@@ -17,7 +17,7 @@
 #   stays ok (RMS error 25.7 deg: the reference model starts at rest, the plant at 0.3 rad);
 # - no weight-drift stress case (W* + 30 tanh(t/60));
 # - RK4 at 1e-4 s through a 200 rad/s, zeta 0.7 actuator (the source: none).
-# This run: ok, RMS error 25.7 deg, |W| 20.8 at 40 s (|W*| = 71.5).
+# This run: ok, RMS error 25.7 deg, |W| 20.8 at 40 s (|W*| = 70.9).
 output: {plots: true, decimate: 10}
 name: literature_composite_mrac_2018
 duration: 40.0
