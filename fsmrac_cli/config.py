@@ -598,6 +598,7 @@ def _messages(errors: list, source: Path, prefix: tuple, model: Optional[type]) 
     for error in errors:
         loc = prefix + tuple(error["loc"])
         field = _dotted(loc)
+        field = field if len(field) <= 2 * MAX_SHOWN else field[: 2 * MAX_SHOWN] + "..."
         owner = _owner(model, error["loc"]) if error["type"] == "extra_forbidden" else model
         message = error["msg"]
         if error["type"] == "value_error":
@@ -634,8 +635,14 @@ def validate_scenario(data: dict, source: Path) -> Scenario:
             data.pop(field, None)
             continue
         raw = {"kind": (default or {}).get("kind"), **raw} if default else raw
+        kind = raw.get("kind")
+        if not isinstance(kind, str) or len(kind) > 64:
+            problems.append(f"{source}: {field}.kind: must be the name of a {field} kind, got {short(kind)}. "
+                            f"Fix: use one of {', '.join(registry.names())}.")
+            data.pop(field, None)
+            continue
         try:
-            spec = registry.get(raw.get("kind"))
+            spec = registry.get(kind)
         except UnknownComponentError as exc:
             problems.append(f"{source}: {field}.kind: {exc}. Fix: use one of the known kinds.")
             data.pop(field, None)
