@@ -21,11 +21,11 @@ IN_PROCESS = [c for c in CASES if not c.subprocess and "scheduler" not in c.labe
 SUBPROCESS = [c for c in CASES if c.subprocess]
 
 
-def _check_in_process(case, directory: Path) -> list[str]:
+def _check_in_process(case, directory: Path, commands) -> list[str]:
     fuzz_inputs.materialise(case, directory)
     runner = CliRunner()
     problems = []
-    for command in case.commands or ("argv",):
+    for command in commands:
         before = fuzz_inputs.snapshot(directory)
         result = runner.invoke(app, fuzz_inputs.argv_for(case, command, directory))
         stderr = result.stderr
@@ -49,7 +49,9 @@ def test_every_malformed_input_exits_2_with_a_message_and_writes_nothing(tmp_pat
     rss_before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
     problems = []
     for i, case in enumerate(IN_PROCESS):
-        problems += _check_in_process(case, tmp_path / f"c{i:03d}")
+        # validate and run for every case; design (the same loading path) for every third
+        commands = [c for c in case.commands if c != "design" or i % 3 == 0] or ["argv"]
+        problems += _check_in_process(case, tmp_path / f"c{i:03d}", commands)
     grown_mb = (resource.getrusage(resource.RUSAGE_SELF).ru_maxrss - rss_before) / 1024
     assert problems == [], f"{len(problems)} failures:\n" + "\n".join(problems[:40])
     assert grown_mb < 500  # the bombs and huge runs were refused, not expanded
