@@ -4,7 +4,8 @@ Layout::
 
     /                 attrs: fsmrac_version, status, diverged_at (s, NaN if none),
                              name, controller (kind), controller_label (words),
-                             output_dir (absolute), seeds, python/numpy/numba/h5py versions
+                             output_dir (absolute), seeds, python/numpy/numba/h5py versions,
+                             seconds (a sweep run's wall time, reported again on resume)
     /config           scalar string: the resolved scenario as YAML, output.dir = the
                       directory the file was actually written to
     /signals/time     dimension scale (s)
