@@ -59,6 +59,7 @@ class OutputConfig(Section):
     dir: Optional[str] = None
     plots: bool = True
     decimate: int = Field(10, ge=1, description="store every k-th plant step; metrics use every step")
+    traces: Literal["all", "none"] = Field("all", description="none: store metrics and status only")
 
     @field_validator("dir")
     @classmethod
@@ -82,9 +83,14 @@ class LimitsConfig(Section):
 
 
 class SimulationConfig(Section):
-    """Divergence detection: the run stops when |roll angle| exceeds the bound or is not finite."""
+    """Divergence detection, after every plant step: the run stops (status ``diverged``) when a
+    state or the weights leave these bounds or are not finite. The defaults are far outside
+    every shipped scenario that stays ok (they reach 7.5 deg, 5 deg/s, 21 deg, |W| 53)."""
 
     max_roll_angle_deg: float = Field(180.0, gt=0)
+    max_roll_rate_deg_s: float = Field(1000.0, gt=0)
+    max_aileron_deg: float = Field(90.0, gt=0, description="actuated aileron; beyond any real surface")
+    max_weight_norm: float = Field(1.0e4, gt=0, description="|W| of an adaptive law")
 
 
 class Bound(Section):
@@ -690,6 +696,8 @@ def _design(controller, actuator_config, reference, sample_time: float, plant_st
 def _finite(value) -> bool:
     import numpy as np
 
+    if value is None:  # an absent part (e.g. a law without a nominal part)
+        return True
     try:
         array = np.asarray(value, dtype=float)
     except (TypeError, ValueError):
@@ -707,14 +715,15 @@ def footprint(scenario: Scenario, law=None) -> dict:
 
     law = law if law is not None else _build_law(scenario)
     steps = scenario.duration / scenario.plant_step
-    rows = math.floor(steps / scenario.output.decimate) + 1
+    traces = getattr(scenario.output, "traces", "all") != "none"  # none: metrics and status only
+    rows = math.floor(steps / scenario.output.decimate) + 1 if traces else 1
     columns = len(SIGNALS) + max(law.n_basis, 1)
     tables = {field: getattr(scenario, field).table_samples(scenario.duration) for field in COMPONENTS}
     table_bytes = 3 * 8 * sum(tables.values())
     trace_bytes = 8 * rows * columns
     return {"steps": steps, "rows": rows, "columns": columns, "trace_bytes": trace_bytes,
             "table_bytes": table_bytes, "tables": tables, "memory_bytes": trace_bytes + table_bytes,
-            "file_bytes": 8 * rows * (len(SIGNALS) + law.n_basis)}
+            "file_bytes": 8 * rows * (len(SIGNALS) + law.n_basis) if traces else 0}
 
 
 def size_text(n_bytes: float) -> str:

@@ -116,8 +116,10 @@ def runs(tmp_path_factory):
     out = {}
     for name, controller in (("fs", {"kind": "fsmrac", "leakage": "sigma"}), ("mfc", {"kind": "mfc"}),
                              ("mrac", {"kind": "mrac"}), ("as_written", {"kind": "fsmrac", "leakage": "gamma_sigma"})):
+        # the as-written run is let grow until |roll angle| passes 180 deg (no aileron/rate bound)
         result = simulate(make(name=name, duration=4.0, controller=controller,
-                               command={"kind": "step_sequence", "amplitude_deg": 5.0, "period": 4.0}))
+                               command={"kind": "step_sequence", "amplitude_deg": 5.0, "period": 4.0},
+                               simulation={"max_aileron_deg": 1e12, "max_roll_rate_deg_s": 1e12}))
         out[name] = (result, result.save(directory / f"{name}.h5"))
     assert out["as_written"][0].status == "diverged" and out["fs"][0].ok
     return directory, out

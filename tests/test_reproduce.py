@@ -29,9 +29,9 @@ def test_quick_reproduction_covers_every_experiment(tmp_path):
     for image in re.findall(r"!\[[^\]]*\]\(([^)]+)\)", report):
         assert (tmp_path / image).exists(), image
     # the leakage question is settled by measurement: the number, not the sentence (the as-printed law diverges
-    # at 1.2783 s, configs/ci/fsmrac_as_written_diverges.yaml); the unstable pair is printed with its own imaginary part
+    # at 0.4522 s when |aileron| passes simulation.max_aileron_deg, configs/ci/fsmrac_as_written_diverges.yaml); the unstable pair is printed with its own imaginary part
     step, sine = map(float, re.search(r"diverges at ([\d.]+) s \(step\) and ([\d.]+) s \(sine\)", report).groups())
-    assert step == pytest.approx(1.2783, abs=0.006) and 0.0 < sine < 50.0
+    assert step == pytest.approx(0.4522, abs=0.006) and 0.0 < sine < 50.0
     assert "+7.57 +- 32.6j 1/s" in report and "40.1j" not in report
     # reading tables: every gust shape, both update laws, every noise reading
     for row in ("| lowpass | sigma form |", "| resonant | (4.29) as printed |", "| bandpass | sigma form |",
