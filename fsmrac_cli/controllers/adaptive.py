@@ -24,7 +24,7 @@ from .bases import BASES
 from .base import CONTROLLERS, ControllerLaw, DesignContext, LinearNominal, ReferenceModel, matrix_report
 from .hedging import Hedging, HedgingConfig
 from .nominal import NOMINALS
-from .updates import UPDATES
+from .updates import UPDATES, leakage_rate
 
 
 def _component(registry, value, where: str, default_kind=None):
@@ -142,7 +142,7 @@ class AdaptiveLaw(ControllerLaw):
         if sigma is None:
             return None
         return {"basis_norm2": float(sum(norm2)), "gamma": self.gamma, "R": self.r_diag,
-                "rates": {"gamma_sigma": self.gamma * sigma, "sigma": sigma}}
+                "rates": {form: leakage_rate(self.gamma, sigma, form) for form in ("gamma_sigma", "sigma")}}
 
     def params(self):
         return {"pb0": float(self.pb[0]), "pb1": float(self.pb[1])}
