@@ -39,6 +39,22 @@ COMPARE_SEEDS, SINGLE_SEEDS, STUDY_SEEDS = 32, 16, 8
 #: count-based part hold, <= 1 - HOLD_FRACTION makes it fail, anything between cannot tell.
 HOLD_FRACTION = 0.9
 SHAPES = ("lowpass", "resonant", "bandpass")
+#: The wing-rock reading with the cubic term on phi (LITERATURE.md §1), the engine's plant preset; varied
+#: one at a time from the defaults (low-pass gust), so it appears as one more row of the gust-shape tables.
+PHI_PRESET = "thesis_cubic_phi"
+PHI = "cubic on phi (low-pass gust)"
+
+
+def _wing_rock(reading: str) -> str:
+    return "phi" if reading == PHI else "p"
+
+
+def _phi_available() -> bool:
+    try:
+        from .plant.presets import PRESETS
+    except ImportError:
+        return False
+    return PHI_PRESET in PRESETS
 SIGMA, AS_PRINTED = "fsmrac(leakage=sigma)", "fsmrac(leakage=gamma_sigma)"
 #: The as-printed update law diverges within 1.3 s under every other reading, so no FS-MRAC
 #: figure of the thesis can come from it: its rows are shown and excluded from the overall verdict.
@@ -315,14 +331,32 @@ class Reproduction:
                                 seeds=seeds, plots=False)
         return outcome.rows
 
+    @staticmethod
+    def _tag(rows: list[dict], wing_rock: str, shape: Optional[str] = None) -> list[dict]:
+        """Mark rows with their wing-rock reading (and, for the one-at-a-time cubic-on-phi rows,
+        the reading name in the gust-shape slot, so that they are one more row of each table)."""
+        for r in rows:
+            r["point"] = {**r["point"], "wing_rock": wing_rock}
+            if shape is not None:
+                r["point"]["disturbance.shape"] = shape
+        return rows
+
     # -- the report -----------------------------------------------------------
     def run_all(self) -> list[Section]:
         started = time.perf_counter()
         check_writable(self.out)
         rows = self.single_runs()
         runs = {name: read_result(Path(row["file"])) for name, row in rows.items()}
-        self.challenge = self.seeded("readings_challenge.yaml", COMPARE_SEEDS)
-        self.no_gust = self.seeded("readings_no_gust.yaml", COMPARE_SEEDS)
+        self.challenge = self._tag(self.seeded("readings_challenge.yaml", COMPARE_SEEDS), wing_rock="p")
+        self.no_gust = self._tag(self.seeded("readings_no_gust.yaml", COMPARE_SEEDS), wing_rock="p")
+        self.readings = SHAPES
+        self.phi = _phi_available() and (self.configs / "sweeps" / "readings_wing_rock.yaml").exists()
+        if self.phi:
+            self.challenge += self._tag(self.seeded("readings_wing_rock.yaml", COMPARE_SEEDS), wing_rock="phi",
+                                        shape=PHI)
+            self.no_gust += self._tag(self.seeded("readings_wing_rock_no_gust.yaml", COMPARE_SEEDS), wing_rock="phi")
+            self.readings = SHAPES + (PHI,)
+        self.axis = "gust shape or wing-rock reading" if self.phi else "gust shape"
         self.study = self.seeded("gust_spectrum.yaml", STUDY_SEEDS, ["disturbance.corner=1,3,10"])
         self.seeds = sorted({r["seed"] for r in self.challenge})
         self._chapter_2(rows, runs)
@@ -476,22 +510,22 @@ class Reproduction:
         names = ["mfc_challenge_step", "mfc_challenge_sine"]
         _overlay([("MFC", runs["mfc_challenge_step"])], self._img("fig_2_19.png"), "MFC, challenging case, step")
         _overlay([("MFC", runs["mfc_challenge_sine"])], self._img("fig_2_20.png"), "MFC, challenging case, sine")
-        by, quiet = _by(self.challenge, "disturbance.shape", "command", "controller"), _by(self.no_gust, "controller")
+        by, quiet = _by(self.challenge, "disturbance.shape", "command", "controller"), _by(self.no_gust, "wing_rock", "controller")
         table = [["gust shape", "diverged (step + sine)", "RMS error step (deg)", "RMS error sine (deg)",
                   "with / without gust (step)", "seeds >= 5x", "stable", "degraded", "verdict"]]
         verdicts = []
-        for shape in SHAPES:
+        for shape in self.readings:
             step = [by.get((shape, "step", "mfc", s)) for s in self.seeds]
             sine = [by.get((shape, "sine", "mfc", s)) for s in self.seeds]
             diverged = sum(not _ok(r) for r in step + sine)
-            ratio = [r["rms_error_deg"] / quiet[("mfc", s)]["rms_error_deg"] for s, r in zip(self.seeds, step)
-                     if _ok(r) and _ok(quiet.get(("mfc", s)))]
+            ratio = [r["rms_error_deg"] / quiet[(_wing_rock(shape), "mfc", s)]["rms_error_deg"] for s, r in zip(self.seeds, step)
+                     if _ok(r) and _ok(quiet.get((_wing_rock(shape), "mfc", s)))]
             parts = [_stable_verdict(diverged), _interval_verdict(ratio, 5.0, below=False)]
             verdicts.append((shape, _all(parts)))
             table.append([shape, f"{diverged} of {2 * len(self.seeds)}", _ci([r["rms_error_deg"] for r in step if _ok(r)]),
                           _ci([r["rms_error_deg"] for r in sine if _ok(r)]), _ci(ratio, 2),
                           f"{sum(x >= 5 for x in ratio)} of {len(ratio)}", *parts, _verdict_cell(verdicts[-1][1])])
-        verdict = overall(verdicts, "gust shape")
+        verdict = overall(verdicts, self.axis)
         self.sections.append(Section(
             "2.19, 2.20", "MFC, challenging case (wing rock + gust + noise)", [f"configs/{n}.yaml" for n in names] +
             ["configs/sweeps/readings_challenge.yaml", "configs/sweeps/readings_no_gust.yaml"],
@@ -514,7 +548,7 @@ class Reproduction:
         drift = float(w[-1, 1])
         mfc = rows["mfc_challenge_step"]["rms_error_deg"]
         challenge, wr = rows["mrac_challenge_step"]["rms_error_deg"], rows["mrac_wingrock_noise_step"]["rms_error_deg"]
-        by, quiet = _by(self.challenge, "disturbance.shape", "command", "controller"), _by(self.no_gust, "controller")
+        by, quiet = _by(self.challenge, "disturbance.shape", "command", "controller"), _by(self.no_gust, "wing_rock", "controller")
 
         def ratios(shape, command, a, b):
             return [by[(shape, command, a, s)]["rms_error_deg"] / by[(shape, command, b, s)]["rms_error_deg"]
@@ -523,7 +557,7 @@ class Reproduction:
         fails = [["gust shape", "MRAC RMS step (deg)", "MRAC RMS sine (deg)", "seeds >= 2 deg (step, sine)",
                   "MRAC diverged", "MRAC / MFC RMS, step (information)", "fails (step)", "fails (sine)", "verdict"]]
         fail_v = []
-        for shape in SHAPES:
+        for shape in self.readings:
             cells = {c: [by.get((shape, c, "mrac", s)) for s in self.seeds] for c in ("step", "sine")}
             # a diverged run fails to follow the command: it counts as an error above any bound
             rms = {c: [r["rms_error_deg"] if _ok(r) else math.inf for r in v] for c, v in cells.items()}
@@ -537,9 +571,9 @@ class Reproduction:
         better = [["gust shape", "MRAC RMS with gust (deg)", "without gust (deg)", "without / with", "seeds <= 0.7",
                    "verdict"]]
         better_v = []
-        for shape in SHAPES:
-            pairs = [(by[(shape, "step", "mrac", s)]["rms_error_deg"], quiet[("mrac", s)]["rms_error_deg"])
-                     for s in self.seeds if _ok(by.get((shape, "step", "mrac", s))) and _ok(quiet.get(("mrac", s)))]
+        for shape in self.readings:
+            pairs = [(by[(shape, "step", "mrac", s)]["rms_error_deg"], quiet[(_wing_rock(shape), "mrac", s)]["rms_error_deg"])
+                     for s in self.seeds if _ok(by.get((shape, "step", "mrac", s))) and _ok(quiet.get((_wing_rock(shape), "mrac", s)))]
             r = [b / a for a, b in pairs]
             better_v.append((shape, _interval_verdict(r, 0.7, below=True)))
             better.append([shape, _ci([a for a, _ in pairs]), _ci([b for _, b in pairs]), _ci(r, 2),
@@ -551,14 +585,14 @@ class Reproduction:
              "configs/sweeps/readings_no_gust.yaml"],
             ["fig_3_2.png", "fig_3_3.png", "fig_3_4.png"], _metrics_table(rows, names),
             [Claim("MRAC fails to follow the command under the challenging disturbance (step and sine).",
-                   overall(fail_v, "gust shape"),
+                   overall(fail_v, self.axis),
                    f"seed 1: RMS error {challenge:.2f} deg (step), {rows['mrac_challenge_sine']['rms_error_deg']:.2f} deg "
                    f"(sine), {challenge / mfc:.1f}x the MFC's. Criterion, per command: MRAC's RMS error is at least 2 deg, "
                    "40 % of the 5 deg command (95 % interval above): an error of the order of the command, where the "
                    "MFC's, which the thesis calls degraded but following, is 1.0-1.5 deg. The claim is about following "
                    f"the command, so the ratio to the MFC's error is shown for information only. {len(self.seeds)} seeds.",
                    key="3.2", table=fails),
-             Claim("Without the gust (wing rock + noise) MRAC's tracking improves fairly.", overall(better_v, "gust shape"),
+             Claim("Without the gust (wing rock + noise) MRAC's tracking improves fairly.", overall(better_v, self.axis),
                    f"seed 1: {wr:.2f} deg RMS against {challenge:.2f} deg with the gust. Criterion: without the gust the "
                    "RMS error is at most 0.7x that with it, same seed (95 % interval below 0.7). The cause is the sensor "
                    f"noise: without leakage the roll-rate weight drifts at Gamma P11 var(n) = 10 x 884 x 1e-4 = 0.88 per s "
@@ -628,7 +662,7 @@ class Reproduction:
 
         printed = [["gust shape", "diverged, step", "diverged, sine", "diverged at (s), mean", "verdict"]]
         printed_v = []
-        for shape in SHAPES:
+        for shape in self.readings:
             lost = {c: [by.get((shape, c, AS_PRINTED, s)) for s in self.seeds] for c in ("step", "sine")}
             n_lost = {c: sum(not _ok(r) for r in v) for c, v in lost.items()}
             times = [r["diverged_at"] for v in lost.values() for r in v if r is not None and r["diverged_at"] is not None]
@@ -641,12 +675,12 @@ class Reproduction:
         less = [["gust shape", "update law", "FS / MFC step", "FS / MRAC step", "FS / MFC sine", "FS / MRAC sine",
                  "seeds FS <= 0.5 MFC (step)", "verdict"]]
         less_v = []
-        for shape in SHAPES:
+        for shape in self.readings:
             for law, law_name in laws:
                 reading = f"{law_name}, {shape}" if law == AS_PRINTED else shape
                 step, sine = metric(shape, "step", law), metric(shape, "sine", law)
                 est = metric(shape, "step", law, "rms_estimation_error")
-                residual = [est[s] / self.gust_rms[(shape, s)] for s in est]
+                residual = [est[s] / self.gust_rms[("lowpass" if shape == PHI else shape, s)] for s in est]
                 if not step and not sine:
                     close_v.append((reading, FAILS))
                     close.append([shape, law_name, "diverged (all)", "diverged (all)", "–", FAILS, FAILS, FAILS,
@@ -677,7 +711,7 @@ class Reproduction:
              "configs/fsmrac_challenge_step_as_written.yaml", "configs/mfc_challenge_*.yaml", "configs/mrac_challenge_*.yaml"],
             ["fig_4_5.png", "fig_4_6.png", "fig_4_7.png", "fig_4_8.png"], table,
             [Claim("The update law (4.29) as printed, with Gamma = 0.2, sigma = 100 and the 50 rad/s actuator, gives a stable "
-                   "loop (SPEC §3.3: which leakage form reproduces the figures?).", overall(printed_v, "gust shape"),
+                   "loop (SPEC §3.3: which leakage form reproduces the figures?).", overall(printed_v, self.axis),
                    f"(4.29) as printed, W' = Gamma (beta e'PB - sigma W), diverges at {written['diverged_at']:.2f} s (step) and "
                    f"{rows['fsmrac_challenge_sine_as_written']['diverged_at']:.2f} s (sine) with seed 1, and in every seed "
                    f"under every gust reading (table): its linearised loop has poles at {unstable.real:+.2f} +- "
@@ -687,14 +721,14 @@ class Reproduction:
                    "numbers; the tool uses the sigma form for every FS-MRAC figure, and the as-printed rows of the tables "
                    "below are shown but do not count in their overall verdicts.", key="4.29", table=printed),
              Claim("FS-MRAC follows the reference model really closely; the disturbance is almost totally removed.",
-                   overall(close_v, "gust shape"),
+                   overall(close_v, self.axis),
                    f"seed 1: RMS error {fs:.2f} deg (step), {fs_sine:.2f} deg (sine); its estimate of the matched "
                    f"disturbance has an RMS residual of {rows['fsmrac_challenge_step']['rms_estimation_error']:.3f} rad "
                    f"(equivalent aileron) against a 0.26 rad gust peak. Parts over {len(self.seeds)} seeds: close = RMS roll-angle error below 0.25 deg "
                    "(5 % of the 5 deg command; 95 % interval below); removed = RMS of (adaptive term - matched "
                    "disturbance) below 10 % of the gust's RMS. What remains is the low-frequency part of the gust, which "
                    "passes the weak nominal loop (DC gain 6.25) as slow offsets.", key="4.5", table=close),
-             Claim("FS-MRAC's error is much less than the MFC's and the MRAC's.", overall(less_v, "gust shape"),
+             Claim("FS-MRAC's error is much less than the MFC's and the MRAC's.", overall(less_v, self.axis),
                    f"seed 1, step: FS-MRAC {fs:.2f}, MFC {mfc:.2f}, MRAC {mrac:.2f} deg RMS; sine: {fs_sine:.2f} vs MFC "
                    f"{mfc_sine:.2f}. Criterion: \"much less\" = at most half, per seed (95 % interval of the ratio below "
                    "0.5), against each controller, step and sine.", key="4.6", table=less,
@@ -1003,7 +1037,7 @@ class Reproduction:
         fig, ax = plt.subplots(figsize=(9, 3.8), layout="constrained")
         from .sweep.plots import interval
 
-        for j, shape in enumerate(SHAPES):
+        for j, shape in enumerate(self.readings):
             means = {}
             for i, (key, name) in enumerate(controllers):
                 rs = [by.get((shape, "step", key, s)) for s in self.seeds]
@@ -1039,7 +1073,7 @@ class Reproduction:
             table.append([shape, f"**{source}**", "ranking " + " < ".join(names[k] for k in rank_one),
                           "mean ranking " + " < ".join(names[k] for k in rank_mean),
                           f"FS/MFC {r1:.2f} ({rank:.0f}th percentile)", f"seeds' quartiles {q1:.2f}-{q3:.2f}", *parts, _verdict_cell(verdicts[-1][1])])
-        ax.set_xticks([1 + 4 * j for j in range(3)], SHAPES)
+        ax.set_xticks([1 + 4 * j for j in range(len(self.readings))], self.readings)
         ax.set_ylabel("RMS roll-angle error (deg)")
         ax.set_title(f"challenging case, step: mean ± 95 % interval over {len(self.seeds)} seeds", fontsize=10)
         legend_outside(ax)
@@ -1049,7 +1083,7 @@ class Reproduction:
         self.sections.append(Section(
             "extra", f"Monte Carlo over {len(self.seeds)} gust and noise seeds (not in the thesis)",
             ["configs/sweeps/readings_challenge.yaml"], ["monte_carlo.png"], table,
-            [Claim("The single-run comparison (seed 1) is representative.", overall(verdicts, "gust shape"),
+            [Claim("The single-run comparison (seed 1) is representative.", overall(verdicts, self.axis),
                    "Parts: seed 1 ranks the three controllers as their means do; seed 1's FS-MRAC / MFC ratio lies between "
                    "the seeds' quartiles. Low-pass: the shipped runs (gust seed 1, noise seed 2); other shapes: the sweep's "
                    "seed 1 (gust and noise seed 1).", key="mc", table=[], changed=mc_change)]))
@@ -1073,8 +1107,12 @@ class Reproduction:
                  "- **update law** (`controller.leakage`): (4.29) as printed (`gamma_sigma`) or the sigma form (`sigma`, "
                  "default). The as-printed law diverges within 1.3 s in every seed under every gust reading, so no "
                  "FS-MRAC figure of the thesis can come from it: its rows are shown and marked, and do not count;",
-                 "- **wing-rock cubic term**: on p as printed (default). The literature's cubic on phi is pending "
-                 "(the engine's `plant.preset: thesis_cubic_phi` had not landed when this report was generated).", "",
+                 ("- **wing-rock cubic term**: on p as printed (default), or on phi as in the literature "
+                  f"(`plant: {{preset: {PHI_PRESET}}}`, LITERATURE.md §1), varied one at a time from the defaults: the "
+                  f"row \"{PHI}\" of the gust-shape tables (MRAC keeps the thesis's basis (3.11) with p^3);"
+                  if self.phi else
+                  "- **wing-rock cubic term**: on p as printed (default). The literature's cubic on phi is pending "
+                  "(the engine's `plant.preset: thesis_cubic_phi` had not landed when this report was generated)."), "",
                  f"Random signals: {COMPARE_SEEDS} gust/noise seeds for every verdict that compares controllers, "
                  f"{SINGLE_SEEDS} for the single-controller sweeps (Figures 4.9, 4.10) and {STUDY_SEEDS} for the gust "
                  "study and Figure 4.12 (cost)" + (f"; this --quick run uses {n}" if self.quick else "") + ". A "
