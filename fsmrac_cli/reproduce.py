@@ -43,6 +43,7 @@ SHAPES = ("lowpass", "resonant", "bandpass")
 #: one at a time from the defaults (low-pass gust), so it appears as one more row of the gust-shape tables.
 PHI_PRESET = "thesis_cubic_phi"
 PHI = "cubic on phi (low-pass gust)"
+WING_ROCK_MFC = ("mfc_wingrock_step", "mfc_wingrock_noise_step", "mfc_wingrock_noise_sine")
 
 
 def _wing_rock(reading: str) -> str:
@@ -306,6 +307,11 @@ class Reproduction:
                                          "name=fsmrac_challenge_sine_as_written"])
         jobs.append(("fsmrac_challenge_sine_as_written", sine_as_written.to_dict(),
                      str(self.data / "runs" / "fsmrac_challenge_sine_as_written.h5")))
+        if self.phi:  # the MFC's wing-rock runs under the cubic-on-phi reading (plant replaced whole: see the sweep file)
+            for name in WING_ROCK_MFC:
+                scenario = load_scenario(self.configs / f"{name}.yaml", ["output.plots=false", "plant=null",
+                                         f"plant={{kind: delta_wing_roll, preset: {PHI_PRESET}}}", f"name={name}_cubic_phi"])
+                jobs.append((f"{name}_cubic_phi", scenario.to_dict(), str(self.data / "runs" / f"{name}_cubic_phi.h5")))
         no_noise = load_scenario(self.configs / "mrac_wingrock_noise_step.yaml",
                                  ["output.plots=false", "noise={kind: none}", "name=mrac_wingrock_step"])
         jobs.append(("mrac_wingrock_step", no_noise.to_dict(), str(self.data / "runs" / "mrac_wingrock_step.h5")))
@@ -345,12 +351,12 @@ class Reproduction:
     def run_all(self) -> list[Section]:
         started = time.perf_counter()
         check_writable(self.out)
+        self.phi = _phi_available() and (self.configs / "sweeps" / "readings_wing_rock.yaml").exists()
         rows = self.single_runs()
         runs = {name: read_result(Path(row["file"])) for name, row in rows.items()}
         self.challenge = self._tag(self.seeded("readings_challenge.yaml", COMPARE_SEEDS), wing_rock="p")
         self.no_gust = self._tag(self.seeded("readings_no_gust.yaml", COMPARE_SEEDS), wing_rock="p")
         self.readings = SHAPES
-        self.phi = _phi_available() and (self.configs / "sweeps" / "readings_wing_rock.yaml").exists()
         if self.phi:
             self.challenge += self._tag(self.seeded("readings_wing_rock.yaml", COMPARE_SEEDS), wing_rock="phi",
                                         shape=PHI)
@@ -421,13 +427,27 @@ class Reproduction:
         for name, fig in zip(names, ["2_11", "2_13", "2_15", "2_17"]):
             _overlay([("MFC", runs[name])], self._img(f"fig_{fig}.png"), name)
         worst = max(rows[n]["max_error_deg"] for n in names)
+        table = [["wing-rock reading", "max error clean (deg)", "wing rock", "wing rock + noise", "sine",
+                  "perfect (clean < 0.05 deg)", "close (< 0.25 deg)", "verdict"]]
+        verdicts = []
+        for reading, suffix in (("cubic on p (as printed)", ""), ("cubic on phi", "_cubic_phi")):
+            if suffix and not self.phi:
+                continue
+            err = [rows[n + suffix]["max_error_deg"] if rows[n + suffix]["status"] == "ok" else math.inf for n in WING_ROCK_MFC]
+            clean = rows["mfc_clean_step"]["max_error_deg"]
+            parts = [HOLDS if clean < 0.01 * COMMAND else FAILS, HOLDS if max(err) < 0.05 * COMMAND else FAILS]
+            verdicts.append((reading, _all(parts)))
+            table.append([reading, _f(clean), *[_f(e) for e in err], *parts, _verdict_cell(verdicts[-1][1])])
         self.sections.append(Section(
             "2.11, 2.13, 2.15, 2.17", "MFC without the gust: clean, wing rock, wing rock + noise (step), sine",
             [f"configs/{n}.yaml" for n in names], [f"fig_{f}.png" for f in ["2_11", "2_13", "2_15", "2_17"]],
             _metrics_table(rows, names),
             [Claim("The MFC follows the reference model perfectly without disturbance and closely with wing rock and noise.",
-                   HOLDS, f"largest roll-angle error {worst:.3f} deg for a 5 deg command (clean: "
-                          f"{rows['mfc_clean_step']['max_error_deg']:.3f} deg, from the 1e-4 s zero-order hold).", key="2.11")]))
+                   overall(verdicts, "wing-rock reading"),
+                   f"largest roll-angle error {worst:.3f} deg for a 5 deg command (clean: "
+                   f"{rows['mfc_clean_step']['max_error_deg']:.3f} deg, from the 1e-4 s zero-order hold). Parts: perfect "
+                   "= clean max error below 1 % of the command; close = max error with wing rock (and noise) below 5 %. "
+                   "Single runs (noise seed 2).", key="2.11", table=table)]))
 
     def _gust_readings(self):
         """Figure 2.18: the three gust readings next to the thesis's description."""
