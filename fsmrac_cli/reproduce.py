@@ -746,7 +746,7 @@ class Reproduction:
                    f"disturbance has an RMS residual of {rows['fsmrac_challenge_step']['rms_estimation_error']:.3f} rad "
                    f"(equivalent aileron) against a 0.26 rad gust peak. Parts over {len(self.seeds)} seeds: close = RMS roll-angle error below 0.25 deg "
                    "(5 % of the 5 deg command; 95 % interval below); removed = RMS of (adaptive term - matched "
-                   "disturbance) below 10 % of the gust's RMS. What remains is the low-frequency part of the gust, which "
+                   "disturbance) below 10 % of the gust's RMS. Under the low-pass gust what remains is its low-frequency part, which "
                    "passes the weak nominal loop (DC gain 6.25) as slow offsets.", key="4.5", table=close),
              Claim("FS-MRAC's error is much less than the MFC's and the MRAC's.", overall(less_v, self.axis),
                    f"seed 1, step: FS-MRAC {fs:.2f}, MFC {mfc:.2f}, MRAC {mrac:.2f} deg RMS; sine: {fs_sine:.2f} vs MFC "
