@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import codecs
 import copy
+import functools
 import errno
 import math
 import os
@@ -58,6 +59,7 @@ class OutputConfig(Section):
     dir: Optional[str] = None
     plots: bool = True
     decimate: int = Field(10, ge=1, description="store every k-th plant step; metrics use every step")
+    traces: Literal["all", "none"] = Field("all", description="none: store metrics and status only")
 
     @field_validator("dir")
     @classmethod
@@ -81,9 +83,14 @@ class LimitsConfig(Section):
 
 
 class SimulationConfig(Section):
-    """Divergence detection: the run stops when |roll angle| exceeds the bound or is not finite."""
+    """Divergence detection, after every plant step: the run stops (status ``diverged``) when a
+    state or the weights leave these bounds or are not finite. The defaults are far outside
+    every shipped scenario that stays ok (they reach 7.5 deg, 5 deg/s, 21 deg, |W| 53)."""
 
     max_roll_angle_deg: float = Field(180.0, gt=0)
+    max_roll_rate_deg_s: float = Field(1000.0, gt=0)
+    max_aileron_deg: float = Field(90.0, gt=0, description="actuated aileron; beyond any real surface")
+    max_weight_norm: float = Field(1.0e4, gt=0, description="|W| of an adaptive law")
 
 
 class Bound(Section):
@@ -300,8 +307,9 @@ def _check_expansion(root, where: str) -> None:
             height[key] = 1 + max((height[id(k)] for k in kids), default=0)
             if size[key] > MAX_VALUES:
                 raise ConfigError(
-                    f"{where}: line {node.start_mark.line + 1}: aliases expand to more than {MAX_VALUES} values "
-                    "(a YAML alias bomb?). Fix: write the values out; scenario files need no aliases.")
+                    f"{where}: line {node.start_mark.line + 1}: more than {MAX_VALUES} values once aliases are "
+                    "expanded (a YAML alias bomb, or a huge list). Fix: a scenario has a few dozen values; remove "
+                    "the aliases or the long list.")
             if height[key] > MAX_DEPTH:
                 raise ConfigError(
                     f"{where}: line {node.start_mark.line + 1}: nested deeper than {MAX_DEPTH} levels "
@@ -663,18 +671,26 @@ def validate_scenario(data: dict, source: Path) -> Scenario:
 # checks before a run: design, cross-section relations, resources
 # ---------------------------------------------------------------------------
 def _build_law(scenario: Scenario):
-    """The controller law of ``scenario`` (design only: nothing tabulated, nothing drawn)."""
+    """The controller law of ``scenario`` (design only: nothing tabulated, nothing drawn).
+    Cached on what it depends on: a sweep over seeds designs each controller once."""
+    return _design(scenario.controller, scenario.actuator, scenario.reference, scenario.sample_time,
+                   scenario.plant_step)
+
+
+@functools.lru_cache(maxsize=256)
+def _design(controller, actuator_config, reference, sample_time: float, plant_step: float):
     from .controllers import DesignContext
 
-    actuator = ACTUATORS.get(scenario.actuator.kind).build(scenario.actuator)
-    context = DesignContext(actuator, scenario.reference.omega, scenario.reference.zeta,
-                            scenario.sample_time, scenario.plant_step)
-    return CONTROLLERS.get(scenario.controller.kind).build(scenario.controller, context)
+    actuator = ACTUATORS.get(actuator_config.kind).build(actuator_config)
+    context = DesignContext(actuator, reference.omega, reference.zeta, sample_time, plant_step)
+    return CONTROLLERS.get(controller.kind).build(controller, context)
 
 
 def _finite(value) -> bool:
     import numpy as np
 
+    if value is None:  # an absent part (e.g. a law without a nominal part)
+        return True
     try:
         array = np.asarray(value, dtype=float)
     except (TypeError, ValueError):
