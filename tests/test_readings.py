@@ -113,3 +113,13 @@ def test_noise_modes_in_a_run_differ_only_off_the_step():
 def test_a_noise_mode_without_the_sample_time_is_refused():
     with pytest.raises(ValueError, match="needs the controller sample time"):
         _noise(mode="density").stream()
+
+
+def test_a_wing_rock_preset_survives_the_dump_every_sweep_reloads():
+    from fsmrac_cli.config import load_scenario, scenario_from_dict
+    from conftest import CONFIGS
+
+    scenario = load_scenario(CONFIGS / "challenge.yaml", ["plant=null", "plant={kind: delta_wing_roll, preset: thesis_cubic_phi}"])
+    again = scenario_from_dict(scenario.to_dict())
+    assert again.plant.preset == "thesis_cubic_phi" and again.identity() == scenario.identity()
+    assert "phi^3" in again.plant.model()[0] and "p^3" not in again.plant.model()[0]

@@ -55,7 +55,8 @@ def test_shipped_sweep_files_resolve():
         sizes[path.stem] = len(load_sweep(path).runs)
     assert sizes == {"actuator": 36, "actuator_sample_time": 24, "dryden": 36, "gusts": 9, "monte_carlo": 96,
                      "sample_time": 24, "gust_spectrum": 648, "readings_actuator": 432, "readings_challenge": 768,
-                     "readings_no_gust": 64, "readings_sample_time": 576}
+                     "readings_no_gust": 64, "readings_sample_time": 576, "readings_wing_rock": 256,
+                     "readings_wing_rock_no_gust": 64}
 
 
 def test_sweep_runs_resumes_and_summarises(tmp_path):

@@ -20,7 +20,7 @@ from dataclasses import dataclass
 from typing import Literal, Optional, Union
 
 import numpy as np
-from pydantic import Field, field_validator, model_validator
+from pydantic import Field, field_validator, model_serializer, model_validator
 from pydantic_core import PydanticCustomError
 
 from ..registry import Registry
@@ -212,6 +212,15 @@ class DeltaWingRollConfig(ComponentConfig):
         if self.preset is not None and "wing_rock" in self.model_fields_set:
             raise ValueError("plant: give either preset or wing_rock, not both; fix: remove one of them")
         return self
+
+    @model_serializer(mode="wrap")
+    def _dump_one_source(self, handler):
+        """A preset section dumps without the (default) ``wing_rock``, so that it validates again
+        (every sweep, batch and stored run reloads the dump)."""
+        data = handler(self)
+        if self.preset is not None and isinstance(data, dict):
+            data.pop("wing_rock", None)
+        return data
 
     def model(self) -> tuple[tuple[str, ...], tuple[float, ...], float]:
         """``(terms, weights, control effectiveness)`` this section selects."""
