@@ -57,7 +57,7 @@ def _phi_available() -> bool:
         return False
     return PHI_PRESET in PRESETS
 SIGMA, AS_PRINTED = "fsmrac(leakage=sigma)", "fsmrac(leakage=gamma_sigma)"
-#: The as-printed update law diverges within 1.3 s under every other reading, so no FS-MRAC
+#: The as-printed update law diverges within a second under every other reading, so no FS-MRAC
 #: figure of the thesis can come from it: its rows are shown and excluded from the overall verdict.
 RULED_OUT = "(4.29) as printed"
 COMMAND = 5.0  # deg, the thesis's command amplitude (criteria are stated as fractions of it)
@@ -1125,7 +1125,7 @@ class Reproduction:
                  "- **noise reading** (`noise.mode`): `per_sample` (default), `density`, `fixed_rate` (identical at "
                  "1e-4 s, so they matter only for Figure 4.10);",
                  "- **update law** (`controller.leakage`): (4.29) as printed (`gamma_sigma`) or the sigma form (`sigma`, "
-                 "default). The as-printed law diverges within 1.3 s in every seed under every gust reading, so no "
+                 "default). The as-printed law diverges within a second (its aileron passes 90 deg) in every seed under every reading, so no "
                  "FS-MRAC figure of the thesis can come from it: its rows are shown and marked, and do not count;",
                  ("- **wing-rock cubic term**: on p as printed (default), or on phi as in the literature "
                   f"(`plant: {{preset: {PHI_PRESET}}}`, LITERATURE.md §1), varied one at a time from the defaults: the "
