@@ -1119,8 +1119,9 @@ class Reproduction:
             table.append([shape, f"**{source}**", "ranking " + " < ".join(names[k] for k in rank_one),
                           "mean ranking " + " < ".join(names[k] for k in rank_mean),
                           f"FS/MFC {r1:.2f} ({rank:.0f}th percentile)", f"seeds' quartiles {q1:.2f}-{q3:.2f}", *parts, _verdict_cell(verdicts[-1][1])])
-        ax.set_xticks([1 + 4 * j for j in range(len(self.readings))], self.readings)
-        ax.set_xlabel("gust shape or wing-rock reading")
+        ax.set_xticks([1 + 4 * j for j in range(len(self.readings))],
+                      [r if r != PHI else "lowpass,\ncubic on phi" for r in self.readings])
+        ax.set_xlabel("gust shape")
         ax.set_ylabel("RMS roll-angle error (deg)")
         ax.set_title(f"challenging case, step: mean ± 95 % interval over {len(self.seeds)} seeds", fontsize=10)
         legend_outside(ax)
