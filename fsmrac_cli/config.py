@@ -607,6 +607,7 @@ def _messages(errors: list, source: Path, prefix: tuple, model: Optional[type]) 
     for error in errors:
         loc = prefix + tuple(error["loc"])
         field = _dotted(loc)
+        field = field if len(field) <= 2 * MAX_SHOWN else field[: 2 * MAX_SHOWN] + "..."
         owner = _owner(model, error["loc"]) if error["type"] == "extra_forbidden" else model
         message = error["msg"]
         if error["type"] == "value_error":
@@ -643,8 +644,14 @@ def validate_scenario(data: dict, source: Path) -> Scenario:
             data.pop(field, None)
             continue
         raw = {"kind": (default or {}).get("kind"), **raw} if default else raw
+        kind = raw.get("kind")
+        if not isinstance(kind, str) or len(kind) > 64:
+            problems.append(f"{source}: {field}.kind: must be the name of a {field} kind, got {short(kind)}. "
+                            f"Fix: use one of {', '.join(registry.names())}.")
+            data.pop(field, None)
+            continue
         try:
-            spec = registry.get(raw.get("kind"))
+            spec = registry.get(kind)
         except UnknownComponentError as exc:
             problems.append(f"{source}: {field}.kind: {exc}. Fix: use one of the known kinds.")
             data.pop(field, None)
@@ -711,14 +718,15 @@ def footprint(scenario: Scenario, law=None) -> dict:
 
     law = law if law is not None else _build_law(scenario)
     steps = scenario.duration / scenario.plant_step
-    rows = math.floor(steps / scenario.output.decimate) + 1
+    traces = getattr(scenario.output, "traces", "all") != "none"  # none: metrics and status only
+    rows = math.floor(steps / scenario.output.decimate) + 1 if traces else 1
     columns = len(SIGNALS) + max(law.n_basis, 1)
     tables = {field: getattr(scenario, field).table_samples(scenario.duration) for field in COMPONENTS}
     table_bytes = 3 * 8 * sum(tables.values())
     trace_bytes = 8 * rows * columns
     return {"steps": steps, "rows": rows, "columns": columns, "trace_bytes": trace_bytes,
             "table_bytes": table_bytes, "tables": tables, "memory_bytes": trace_bytes + table_bytes,
-            "file_bytes": 8 * rows * (len(SIGNALS) + law.n_basis)}
+            "file_bytes": 8 * rows * (len(SIGNALS) + law.n_basis) if traces else 0}
 
 
 def size_text(n_bytes: float) -> str:
