@@ -1,7 +1,7 @@
 """fsmrac benchmark: one process, one run, one table (written to results/benchmarks.md).
 
 Measures the compiled kernel on the challenge scenarios, the two peers of
-benchmarks/peers.py (python-control nlsys closed loop, plain NumPy loop) per
+fsmrac_cli/peers.py (python-control nlsys closed loop, plain NumPy loop) per
 simulated plant step, their agreement with the kernel, the JIT compile and
 cache-load costs, end-to-end command times (cold and warm numba cache), and
 cost/memory against simulated time. Nothing here is asserted: it is measured.
@@ -24,10 +24,8 @@ from pathlib import Path
 import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT / "benchmarks"))
-sys.path.insert(0, str(ROOT))
 
-import peers  # noqa: E402
+from fsmrac_cli import peers  # noqa: E402
 from fsmrac_cli.config import load_scenario  # noqa: E402
 from fsmrac_cli.simulation import prepare, simulate  # noqa: E402
 

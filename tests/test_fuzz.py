@@ -12,8 +12,7 @@ from typer.testing import CliRunner
 
 from fsmrac_cli.cli import app
 
-sys.path.insert(0, str(Path(__file__).parent))
-import fuzz_inputs  # noqa: E402
+import fuzz_inputs  # tests/ is on the path: pytest puts a test file's folder there (rootdir conftest)
 
 #: A few hundred inputs: all structural, file, encoding and command cases plus a seeded sample of values.
 CASES = fuzz_inputs.all_cases(fuzz_inputs.SEED, count=300)

@@ -1,18 +1,15 @@
 """The kernel agrees with two independent implementations of the same algorithm
-(benchmarks/peers.py: a plain NumPy loop with exact trigonometry, and a
+(fsmrac_cli/peers.py: a plain NumPy loop with exact trigonometry, and a
 python-control nlsys closed loop), to rounding."""
-
-import sys
 
 import numpy as np
 import pytest
 
 from fsmrac_cli.simulation import prepare, simulate
 
-from conftest import CONTROLLERS, ROOT, make
+from fsmrac_cli import peers
 
-sys.path.insert(0, str(ROOT / "benchmarks"))
-import peers  # noqa: E402
+from conftest import CONTROLLERS, make
 
 
 @pytest.mark.parametrize("controller, sample_time", [
