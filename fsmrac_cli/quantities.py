@@ -23,7 +23,8 @@ from typing import Any, Iterable, Optional
 #: units a description may start with ("s, fixed RK4 step"), longest first.
 _UNITS = ("rad/s^2", "rad/s", "rad", "deg/s", "deg", "Hz", "dB", "ms", "s")
 #: name suffix -> units
-_SUFFIXES = {"_deg": "deg", "_hz": "Hz", "_db": "dB", "_s": "s"}
+#: (compound suffixes first: "rate_limit_deg_s" is deg/s, not s)
+_SUFFIXES = {"_deg_s": "deg/s", "_ft_s": "ft/s", "_deg": "deg", "_ft": "ft", "_hz": "Hz", "_db": "dB", "_s": "s"}
 #: plain-word names of Greek-letter fields
 _GREEK = {"omega": "ω", "zeta": "ζ", "gamma": "γ", "sigma": "σ", "lambda": "λ", "alpha": "α", "beta": "β"}
 

@@ -154,3 +154,15 @@ def test_run_reports_plots_with_the_right_plural(tmp_path):
     assert result.exit_code == 0, result.output
     assert "s.h5 and 4 plots" in " ".join(result.output.split())
     assert not Path(tmp_path / "o" / "s_weights.png").exists()
+
+
+def test_compound_unit_suffixes_name_their_units():
+    """A key ending in _deg_s or _ft_s is in deg/s or ft/s, not in seconds."""
+    from fsmrac_cli.plant.actuator import SecondOrderActuatorConfig
+    from fsmrac_cli.quantities import field_quantity
+    from fsmrac_cli.signals.turbulence import DrydenRollConfig
+
+    assert field_quantity(SecondOrderActuatorConfig, "rate_limit_deg_s").units == "deg/s"
+    assert field_quantity(DrydenRollConfig, "airspeed_ft_s").units == "ft/s"
+    assert field_quantity(DrydenRollConfig, "span_ft").units == "ft"
+    assert field_quantity(SecondOrderActuatorConfig, "limit_deg").units == "deg"
