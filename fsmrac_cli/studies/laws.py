@@ -522,6 +522,9 @@ def write_report(out: Path, table: list[dict], challenges: list[str], tuning: Op
               approximation_markdown(approximation_table()), ""]
     if extra:
         lines += [extra, ""]
+    lines += ["## Time-delay margins", "",
+              "Every law's measurement- and command-path delay margin (bisection brackets on simulations, "
+              "`fsmrac margins`) is in [MARGINS.md](MARGINS.md), with the command that regenerates it.", ""]
     path = out / "LAWS.md"
     with atomic_path(path) as tmp:
         tmp.write_text("\n".join(lines))
