@@ -11,7 +11,7 @@ from pydantic import ConfigDict, Field
 
 from ..schema import ComponentConfig
 from ..simulation.blocks import Block
-from .updates import UPDATES, leakage_coefficients
+from .updates import ERROR_SIZE, UPDATES, leakage_coefficients
 
 
 class DeadZoneConfig(ComponentConfig):
@@ -41,7 +41,7 @@ class DeadZone(Block):
         if self.config.on == "s":
             size = "{size} = abs({s})"
         else:
-            size = "{size} = math.sqrt(({p_m} - {z}[0]) * ({p_m} - {z}[0]) + ({phi_m} - {z}[1]) * ({phi_m} - {z}[1]))"
+            size = ERROR_SIZE
         return {"sample": (
             size + "\n"
             "{cs} = {c} * {s}\n"

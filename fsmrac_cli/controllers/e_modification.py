@@ -20,7 +20,7 @@ from pydantic import ConfigDict, Field
 
 from ..schema import ComponentConfig
 from ..simulation.blocks import Block
-from .updates import UPDATES
+from .updates import ERROR_SIZE, LEAKY_STEP, UPDATES
 
 
 class EModificationConfig(ComponentConfig):
@@ -53,7 +53,7 @@ class EModification(Block):
         if self.config.on == "s":
             size = "{size} = abs({s})"
         else:
-            size = "{size} = math.sqrt(({p_m} - {z}[0]) * ({p_m} - {z}[0]) + ({phi_m} - {z}[1]) * ({phi_m} - {z}[1]))"
+            size = ERROR_SIZE
         return {"sample": (
             size + "\n"
             "{lam} = {gs} * {size}\n"
@@ -62,12 +62,7 @@ class EModification(Block):
             "    {c} = {gamma} * (1.0 - {a}) / {lam}\n"
             "else:\n"
             "    {c} = {gamma_dt}\n"
-            "{cs} = {c} * {s}\n"
-            "{wn2} = 0.0\n"
-            "for i in range({W}.shape[0]):\n"
-            "    w_new = {a} * {W}[i] + {cs} * {beta}[i]\n"
-            "    {W}[i] = w_new\n"
-            "    {wn2} += w_new * w_new"
+            "{cs} = {c} * {s}\n" + LEAKY_STEP
         )}
 
 

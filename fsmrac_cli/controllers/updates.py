@@ -24,6 +24,19 @@ from ..schema import ComponentConfig
 from ..simulation.blocks import Block
 
 
+#: Template of the leaky weight step ``W+ = a W + cs beta`` and ``wn2 = |W+|^2`` (watched by the
+#: divergence check), shared by the rules whose step has this form (sigma, e-modification).
+LEAKY_STEP = (
+    "{wn2} = 0.0\n"
+    "for i in range({W}.shape[0]):\n"
+    "    w_new = {a} * {W}[i] + {cs} * {beta}[i]\n"
+    "    {W}[i] = w_new\n"
+    "    {wn2} += w_new * w_new"
+)
+#: Template of ``size = |e| = |x_m - x_r|`` (rad, rad/s), for rules that act on the tracking error.
+ERROR_SIZE = "{size} = math.sqrt(({p_m} - {z}[0]) * ({p_m} - {z}[0]) + ({phi_m} - {z}[1]) * ({phi_m} - {z}[1]))"
+
+
 def leakage_rate(gamma: float, sigma: float, leakage: str) -> float:
     """lambda of (4.29): ``gamma sigma`` as written, or ``sigma``."""
     return gamma * sigma if leakage == "gamma_sigma" else sigma
@@ -63,12 +76,7 @@ class SigmaModification(Block):
 
     def code(self):
         return {"sample": (
-            "{cs} = {c} * {s}\n"
-            "{wn2} = 0.0\n"
-            "for i in range({W}.shape[0]):\n"
-            "    w_new = {a} * {W}[i] + {cs} * {beta}[i]\n"
-            "    {W}[i] = w_new\n"
-            "    {wn2} += w_new * w_new"
+            "{cs} = {c} * {s}\n" + LEAKY_STEP
         )}
 
 
