@@ -116,12 +116,21 @@ class DisturbanceBlock(Block):
 
 
 class MetricsBlock(Block):
-    """Accumulators of :data:`fsmrac_cli.simulation.metrics.ACCUMULATORS`, updated at every plant step."""
+    """Accumulators of :data:`fsmrac_cli.simulation.metrics.ACCUMULATORS`, updated at every plant step.
 
-    locals = ("error", "estimation")
+    Command activity (issue 16; Nguyen's and Stepanyan's metrics of adaptive control,
+    LITERATURE.md): the controller's command ``uc`` is held over a sample, so its rate is
+    the difference quotient ``(uc_k - uc_k-1) / dt`` at a sample instant and 0 between
+    (``uc_prev`` is the command of the step before; before t = 0 nothing was commanded,
+    ``uc_prev = 0``). ``sum_sq_uc_rate`` weights it by ``dt / h`` (the plant steps a sample
+    holds), so ``sum_sq_uc_rate / count`` is the mean square over the samples. ``uc - ail``
+    is the command the actuator does not deliver (lag, limits, delay).
+    """
+
+    locals = ("error", "estimation", "uc_rate", "uc_gap")
 
     def states(self):
-        return {name: 0.0 for name in ACCUMULATORS}
+        return {**{name: 0.0 for name in ACCUMULATORS}, "uc_prev": 0.0}
 
     def code(self):
         return {"accumulate": (
@@ -136,7 +145,14 @@ class MetricsBlock(Block):
             "if abs({ail}) > {max_abs_aileron}:\n"
             "    {max_abs_aileron} = abs({ail})\n"
             "if {wn2} > {max_w2}:\n"
-            "    {max_w2} = {wn2}"
+            "    {max_w2} = {wn2}\n"
+            "{uc_rate} = ({uc} - {uc_prev}) / {dt}\n"
+            "{uc_prev} = {uc}\n"
+            "{sum_sq_uc_rate} += {uc_rate} * {uc_rate} * ({dt} / {h})\n"
+            "if abs({uc_rate}) > {max_abs_uc_rate}:\n"
+            "    {max_abs_uc_rate} = abs({uc_rate})\n"
+            "{uc_gap} = {uc} - {ail}\n"
+            "{sum_sq_uc_gap} += {uc_gap} * {uc_gap}"
         )}
 
 
