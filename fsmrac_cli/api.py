@@ -1,5 +1,5 @@
 """The Python API, and the library entry points the CLI calls (no science in
-cli.py, no printing here).
+fsmrac_cli/cli/, no printing here).
 
 For notebooks and scripts (``pip install 'fsmrac[xarray]'`` for the Datasets)::
 
@@ -164,6 +164,26 @@ def sweep(path, grid: Optional[dict] = None, seeds=None, overrides=None, out=Non
         return cube.load()
 
 
+def footprint(scenario: Scenario) -> dict:
+    """What a run of ``scenario`` will hold in memory and write, estimated before it starts
+    (:func:`fsmrac_cli.config.footprint`: steps, rows, columns, memory_bytes, file_bytes, ...)."""
+    from .config import footprint as estimate
+
+    return estimate(scenario)
+
+
+def sweep_footprint(spec) -> tuple[float, float]:
+    """``(memory_bytes of the largest run, file_bytes of all runs)`` of a sweep, before it starts.
+    Each controller is designed once (the design is cached on what it depends on)."""
+    from .config import footprint as estimate
+
+    largest, written = 0.0, 0.0
+    for run in spec.runs:
+        f = estimate(run.scenario)
+        largest, written = max(largest, f["memory_bytes"]), written + f["file_bytes"]
+    return largest, written
+
+
 def design_summary(scenario: Scenario) -> dict:
     """Gains and matrices of the scenario's controller, computed from the config."""
     from .simulation import prepare
@@ -184,6 +204,44 @@ def design_summary(scenario: Scenario) -> dict:
 # ---------------------------------------------------------------------------
 # Discoverable components and the scenario schema (fsmrac list, fsmrac schema)
 # ---------------------------------------------------------------------------
+def analysis_report(scenario: Scenario, directory: Path, open_loop_angle_rad: Optional[float] = None,
+                    open_loop_rate_rad_s: Optional[float] = None) -> dict:
+    """What ``fsmrac analyze`` prints: the design, the open-loop wing rock, the MFC's transfer
+    functions (with their Bode plots written to ``directory``: fig_2_5.png, fig_2_7.png), the
+    sampled and (for adaptive laws) linearised loop stability and the L1 delay margin."""
+    from .analysis import frequency, stability
+    from .analysis.l1_margin import l1_analysis
+    from .analysis.open_loop import open_loop_analysis
+    from .simulation import design_law
+
+    report = {"design": design_summary(scenario)}
+    report["open_loop"] = open_loop_analysis(scenario, open_loop_angle_rad, open_loop_rate_rad_s)
+    mfc = frequency.mfc_frequency_analysis(scenario)
+    report["mfc_frequency"] = mfc
+    d, n = mfc["disturbance_to_roll_angle"], mfc["noise_to_roll_angle"]
+    report["plots"] = [
+        str(frequency.bode_plot(mfc["_tf"]["disturbance"], directory / "fig_2_5.png",
+                                "disturbance to roll angle (2.38)", (d["peak_frequency_rad_s"], d["peak_magnitude_db"]))),
+        str(frequency.bode_plot(mfc["_tf"]["noise"], directory / "fig_2_7.png",
+                                "roll-rate noise to roll angle (2.46)", (n["peak_frequency_rad_s"], n["peak_magnitude_db"]))),
+    ]
+    report["mfc_sampled_loop"] = stability.mfc_sampled_analysis(scenario)
+    if design_law(scenario).adaptive:
+        report["adaptive_loop_linearised"] = stability.adaptive_loop_analysis(scenario)
+    l1 = l1_analysis(scenario)
+    if l1 is not None:
+        report["l1_delay_margin"] = l1
+    return report
+
+
+def lyapunov_bounds(run: dict) -> dict:
+    """The Lyapunov bounds (4.32), (4.33) of an FS-MRAC run read by :func:`~fsmrac_cli.storage.read_result`
+    (KeyError or ValueError if the run does not carry what they need)."""
+    from .analysis.bounds import lyapunov_bounds as bounds
+
+    return bounds(run)
+
+
 def _type_text(annotation) -> str:
     """``Optional[tuple[float, float]]`` -> ``"[float, float] | null"``: a type as a user writes it in YAML."""
     import typing

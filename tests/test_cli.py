@@ -130,21 +130,21 @@ def test_help_lists_commands():
 def test_progress_bar_only_on_a_terminal_and_after_a_second(monkeypatch):
     import sys
 
-    from fsmrac_cli import cli
+    from fsmrac_cli.cli import progress
 
     clock = [100.0]
-    monkeypatch.setattr(cli.time, "perf_counter", lambda: clock[0])
+    monkeypatch.setattr(progress.time, "perf_counter", lambda: clock[0])
     monkeypatch.setattr(sys.stderr, "isatty", lambda: False, raising=False)
-    quiet = cli._Progress("x", enabled=True)
+    quiet = progress.RunProgress("x", enabled=True)
     clock[0] += 5.0
     quiet(0.5)
     assert quiet.bar is None  # not a terminal
     monkeypatch.setattr(sys.stderr, "isatty", lambda: True, raising=False)
-    off = cli._Progress("x", enabled=False)  # --no-progress
+    off = progress.RunProgress("x", enabled=False)  # --no-progress
     clock[0] += 5.0
     off(0.5)
     assert off.bar is None
-    bar = cli._Progress("x", enabled=True)
+    bar = progress.RunProgress("x", enabled=True)
     clock[0] += 0.5
     bar(0.1)
     assert bar.bar is None  # runs shorter than a second show nothing

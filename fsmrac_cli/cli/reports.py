@@ -1,0 +1,60 @@
+"""Report commands: ``reproduce`` (the thesis) and ``study ...`` (studies beyond it)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated, Optional
+
+import typer
+
+from .common import NoProgress, fail, print_table, app
+
+
+@app.command()
+def reproduce(
+    out: Annotated[Optional[Path], typer.Option("--out", metavar="DIR", help="Report directory (default results/reproduction, "
+                                                "with --quick results/reproduction-quick).")] = None,
+    quick: Annotated[bool, typer.Option("--quick", help="Reduced grids, 2 seeds, 25 s seeded runs (CI: under a minute).")] = False,
+    workers: Annotated[Optional[int], typer.Option("--workers", min=1, metavar="N", help="Worker processes (default: all cores).")] = None,
+    no_progress: NoProgress = False,
+) -> None:
+    """Regenerate every thesis experiment into figures and REPRODUCTION.md, with verdicts."""
+    from ..errors import OutputError
+    from ..reproduce import reproduce as run_reproduction
+
+    if out is None:  # a quick report never overwrites the committed full one by default
+        out = Path("results/reproduction-quick" if quick else "results/reproduction")
+    log = (lambda message: None) if no_progress else (lambda message: typer.echo(message, err=True))
+    try:
+        path, sections = run_reproduction(out, quick=quick, workers=workers, log=log)
+    except OutputError as exc:
+        fail(str(exc))
+    rows = [[s.figure, c.verdict, c.text[:90]] for s in sections for c in s.claims]
+    print_table("verdicts", ["figure", "verdict", "claim"], rows)
+    typer.echo(f"wrote {path}")
+
+
+study_app = typer.Typer(no_args_is_help=True, rich_markup_mode=None,
+                        help="Studies beyond the thesis, each writing a report under results/.")
+app.add_typer(study_app, name="study")
+
+
+@study_app.command("laws")
+def study_laws(
+    out: Annotated[Path, typer.Option("--out", metavar="DIR", help="Report directory.")] = Path("results/laws"),
+    tune: Annotated[bool, typer.Option("--tune", help="Also rerun the gain-tuning sweeps (their table goes into LAWS.md).")] = False,
+    quick: Annotated[bool, typer.Option("--quick", help="Step, sine and wing-rock runs only (no Monte Carlo, no robustness sweeps).")] = False,
+    workers: Annotated[Optional[int], typer.Option("--workers", min=1, metavar="N", help="Worker processes (default: all cores).")] = None,
+    no_progress: NoProgress = False,
+) -> None:
+    """Every law of configs/laws/ on the challenging case (step, sine, Monte Carlo, wing rock only, actuator and
+    sample-time sweeps): results/laws/LAWS.md with tables and figures."""
+    from ..errors import OutputError
+    from ..studies.laws import study_laws as run_study
+
+    log = (lambda message: None) if no_progress else (lambda message: typer.echo(message, err=True))
+    try:
+        path = run_study(out, workers=workers, quick=quick, tune_gains=tune, log=log)
+    except OutputError as exc:
+        fail(str(exc))
+    typer.echo(f"wrote {path}")
