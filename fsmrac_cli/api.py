@@ -167,7 +167,7 @@ def sweep(path, grid: Optional[dict] = None, seeds=None, overrides=None, out=Non
 def footprint(scenario: Scenario) -> dict:
     """What a run of ``scenario`` will hold in memory and write, estimated before it starts
     (:func:`fsmrac_cli.config.footprint`: steps, rows, columns, memory_bytes, file_bytes, ...)."""
-    from .config import footprint as estimate
+    from .running.preflight import footprint as estimate
 
     return estimate(scenario)
 
@@ -175,7 +175,7 @@ def footprint(scenario: Scenario) -> dict:
 def sweep_footprint(spec) -> tuple[float, float]:
     """``(memory_bytes of the largest run, file_bytes of all runs)`` of a sweep, before it starts.
     Each controller is designed once (the design is cached on what it depends on)."""
-    from .config import footprint as estimate
+    from .running.preflight import footprint as estimate
 
     largest, written = 0.0, 0.0
     for run in spec.runs:

@@ -2,6 +2,23 @@
 
 from __future__ import annotations
 
+import reprlib
+from typing import Any
+
+#: characters of a value quoted in a message
+MAX_SHOWN = 80
+
+_SHORT = reprlib.Repr()
+_SHORT.maxlevel, _SHORT.maxdict, _SHORT.maxlist, _SHORT.maxtuple = 3, 6, 6, 6
+_SHORT.maxstring, _SHORT.maxother, _SHORT.maxlong = MAX_SHOWN, MAX_SHOWN, MAX_SHOWN
+
+
+def short(value: Any) -> str:
+    """``repr(value)`` cut to about :data:`MAX_SHOWN` characters (bounded work for any value):
+    how every message quotes a value it was given."""
+    text = _SHORT.repr(value)
+    return text if len(text) <= 2 * MAX_SHOWN else text[: 2 * MAX_SHOWN] + "..."
+
 
 class FsmracError(Exception):
     """Base class of every error the tool raises on purpose."""

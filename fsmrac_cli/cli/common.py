@@ -61,7 +61,6 @@ def fail(message: str, code: int = 2) -> None:
 def guarded(label: str, created: Optional[Path] = None):
     """Every failure after validation ends as one message and exit 2, never a traceback;
     ``created`` (a directory this command made) is removed again if it stayed empty."""
-    from ..config import short
     from ..errors import FsmracError
 
     existed = created is None or created.exists()
@@ -85,7 +84,7 @@ def guarded(label: str, created: Optional[Path] = None):
 def sweep_footprint_text(spec) -> str:
     """What a sweep will hold (the largest run) and write (all runs), before it starts."""
     from ..api import sweep_footprint
-    from ..config import size_text
+    from ..running.preflight import size_text
 
     largest, written = sweep_footprint(spec)
     return (f"{plural(len(spec.runs), 'run')}; the largest keeps about {size_text(largest)} in memory; all together write "
@@ -94,7 +93,7 @@ def sweep_footprint_text(spec) -> str:
 
 def footprint_text(scenario, file: Optional[Path] = None) -> str:
     from ..api import footprint
-    from ..config import size_text
+    from ..running.preflight import size_text
 
     f = footprint(scenario)
     where = f" to {file}" if file is not None else ""

@@ -282,10 +282,10 @@ def load_sweep(path: Path, grid: Optional[list[str]] = None, seeds: Optional[str
                overrides: Optional[list[str]] = None, out: Optional[Path] = None,
                max_runs: Optional[int] = None) -> SweepSpec:
     """Read a sweep file, or take a scenario file as the base of command-line axes."""
-    from ..config import _read_yaml, parse_override
+    from ..config import parse_override, read_yaml
 
     path = Path(path)
-    raw = _read_yaml(path, path)
+    raw = read_yaml(path, path)
     limit = max_runs
     if limit is None and is_sweep_file(raw) and raw.get("max_runs") is not None:
         limit = raw["max_runs"]

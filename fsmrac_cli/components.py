@@ -1,0 +1,24 @@
+"""The component sections of a scenario: each field (``plant:``, ``controller:``, ...) with the
+registry that knows its kinds and the section it has when a file leaves it out.
+
+A new family of components is one registry in its package and one line here.
+"""
+
+from __future__ import annotations
+
+from typing import Optional
+
+from .controllers import CONTROLLERS
+from .plant import ACTUATORS, PLANTS
+from .registry import Registry
+from .signals import COMMANDS, DISTURBANCES, NOISES
+
+#: Component sections: field -> (registry, default section).
+COMPONENTS: dict[str, tuple[Registry, Optional[dict]]] = {
+    "plant": (PLANTS, {"kind": "delta_wing_roll"}),
+    "actuator": (ACTUATORS, {"kind": "second_order"}),
+    "command": (COMMANDS, {"kind": "step_sequence"}),
+    "disturbance": (DISTURBANCES, {"kind": "none"}),
+    "noise": (NOISES, {"kind": "none"}),
+    "controller": (CONTROLLERS, None),
+}

@@ -1,0 +1,96 @@
+"""``extends:`` chains and ``--set`` overrides: how a scenario file and its parents and the
+command line become one raw mapping (before validation)."""
+
+from __future__ import annotations
+
+import copy
+from pathlib import Path
+from typing import Any, Optional
+
+from ..errors import ConfigError, short
+from .reading import MAX_EXTENDS, parse_yaml, read_yaml
+
+
+def merge(base: dict, child: dict) -> dict:
+    """Deep-merge ``child`` into ``base``; a section whose ``kind`` changes is replaced whole."""
+    out = copy.deepcopy(base)
+    for key, value in child.items():
+        old = out.get(key)
+        if isinstance(old, dict) and isinstance(value, dict) and value.get("kind", old.get("kind")) == old.get("kind"):
+            out[key] = merge(old, value)
+        else:
+            out[key] = copy.deepcopy(value)
+    return out
+
+
+def read_resolved(path: Path, _top: Optional[Path] = None, _chain: tuple = ()) -> dict:
+    """The raw mapping of ``path`` with its ``extends:`` chain merged in (at most
+    :data:`MAX_EXTENDS` files)."""
+    top = _top or path
+    try:
+        resolved = path.resolve()
+    except (OSError, RuntimeError, ValueError):  # symlink loops, NUL bytes: read_text says which
+        resolved = path
+    if resolved in _chain:
+        names = " -> ".join(str(p) for p in (*_chain, resolved))
+        raise ConfigError(f"{top}: extends: circular chain {short(names)[1:-1]}. Fix: remove one of the extends lines.")
+    if len(_chain) >= MAX_EXTENDS:
+        raise ConfigError(f"{top}: extends: the chain is longer than {MAX_EXTENDS} files ({_chain[0]} -> "
+                          f"{_chain[1] if len(_chain) > 1 else ''} -> ... -> {path}). Fix: flatten the chain.")
+    data = read_yaml(path, top)
+    parent = data.pop("extends", None)
+    if parent is None:
+        return data
+    if not isinstance(parent, str) or not parent or "\0" in parent or len(parent) > 1024:
+        raise ConfigError(f"{path}: extends: must be a file name, got {short(parent)}. Fix: write extends: base.yaml")
+    base = read_resolved(path.parent / parent, top, (*_chain, resolved))
+    return merge(base, data)
+
+
+def parse_override(text: str) -> tuple[list[str], Any]:
+    """``"controller.gamma=0.5"`` -> (["controller", "gamma"], 0.5); the value is YAML."""
+    key, sep, raw = text.partition("=")
+    if not sep or not key.strip():
+        raise ConfigError(f"--set {short(text)}: expected KEY=VALUE with a dotted key. Fix: e.g. --set controller.gamma=0.5")
+    parts = [part.strip() for part in key.strip().split(".")]
+    if not all(parts):
+        raise ConfigError(f"--set {short(text)}: the key has an empty part. Fix: e.g. --set controller.gamma=0.5")
+    value = parse_yaml(raw, f"--set {short(text)}") if raw.strip() else None
+    return parts, value
+
+
+def apply_overrides(data: dict, overrides: list[str], source: Path) -> dict:
+    """Apply ``KEY=VALUE`` texts (``--set``)."""
+    pairs = []
+    for text in overrides:
+        try:
+            pairs.append((*parse_override(text), text))
+        except ConfigError as exc:
+            raise ConfigError(f"{source}: {exc}") from None
+    return apply_pairs(data, pairs, source)
+
+
+def apply_pairs(data: dict, pairs: list, source: Path) -> dict:
+    """Apply ``(key path, value, label)`` triples; a dict value for a section merges
+    into it unless its ``kind`` differs (then it replaces the section)."""
+    data = copy.deepcopy(data)
+    for path, value, text in pairs:
+        node = data
+        for i, part in enumerate(path[:-1]):
+            child = node.get(part)
+            if child is None:
+                child = node[part] = {}
+            if not isinstance(child, dict):
+                where = ".".join(path[: i + 1])
+                raise ConfigError(
+                    f"{source}: --set {short(text)[1:-1]}: {where} is {short(child)}, not a section. "
+                    f"Fix: set {where} itself."
+                )
+            node = child
+        leaf = path[-1]
+        old = node.get(leaf)
+        if isinstance(old, dict) and isinstance(value, dict) and value.get("kind", old.get("kind")) == old.get("kind"):
+            node[leaf] = merge(old, value)
+        else:
+            node[leaf] = copy.deepcopy(value)  # never alias the caller's value (sweep axes reuse it)
+    return data
