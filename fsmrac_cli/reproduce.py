@@ -19,6 +19,7 @@ from typing import Callable, Optional
 import numpy as np
 
 from .config import load_scenario
+from .markdown import table_lines
 from .plotting import DEG, _pyplot, _save, _thin, compare_runs, controller_color, legend_outside, math_label, plain_log_ticks
 from .storage import check_writable, read_result
 
@@ -1206,9 +1207,9 @@ class Reproduction:
 
 
 def _md_table(rows: list[list[str]]) -> list[str]:
-    out = ["| " + " | ".join(rows[0]) + " |", "|" + "---|" * len(rows[0])]
-    out += ["| " + " | ".join(str(c) for c in row) + " |" for row in rows[1:]]
-    return out
+    """Header row first. (escape=False keeps REPRODUCTION.md byte-identical for now: the Figure 4.9 table's
+    "max |roll angle - 5 deg|" header splits into extra columns; to be switched on.)"""
+    return table_lines(rows[0], rows[1:], escape=False)
 
 
 def reproduce(out: Path, quick: bool = False, workers: Optional[int] = None,

@@ -25,6 +25,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..controllers.rbf import rbf_features
+from ..markdown import records
 from ..plant.delta_wing import THESIS_WING_ROCK, wing_rock_moment
 
 
@@ -95,9 +96,7 @@ def approximation_table(counts=COUNTS, boxes=BOXES, width_factor: float = 1.0, b
 
 def approximation_markdown(rows: list[dict]) -> str:
     """The table for LAWS.md and the README."""
-    lines = ["| box | centres | basis size | RMS error (rad/s²) | max error (rad/s²) | RMS error / RMS Δ | ‖W*‖ | cond |",
-             "|---|---:|---:|---:|---:|---:|---:|---:|"]
-    for r in rows:
-        lines.append(f"| {r['box']} | {r['centres']} | {r['features']} | {r['rms_error']:.3g} | {r['max_error']:.3g} | "
-                     f"{r['relative_rms']:.3g} | {r['weight_norm']:.3g} | {r['condition']:.2g} |")
-    return "\n".join(lines)
+    return records(rows, {"box": "box", "centres": "centres", "basis size": "features",
+                          "RMS error (rad/s²)": "rms_error", "max error (rad/s²)": "max_error",
+                          "RMS error / RMS Δ": "relative_rms", "‖W*‖": "weight_norm", "cond": "condition"},
+                   align="lrrrrrrr", formats=[None, None, None, ".3g", ".3g", ".3g", ".3g", ".2g"])

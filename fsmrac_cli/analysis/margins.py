@@ -32,6 +32,8 @@ from typing import Callable, Optional
 
 import numpy as np
 
+from ..markdown import table_lines
+
 #: default acceptance: RMS error at most twice the nominal run's
 RMS_FACTOR = 2.0
 REL_TOL = 0.02
@@ -408,14 +410,14 @@ def markdown_tables(reports: list[dict]) -> str:
         if report.get("note"):
             lines += [report["note"], ""]
             continue
-        lines += ["| margin | unit | nominal | bracket [acceptable, not] | first failure | linear prediction | method |",
-                  "|---|---|---|---|---|---|---|"]
+        rows = []
         for name, m in report["margins"].items():
             low, high = m["bracket"]
             prediction = m.get("linear_prediction") or {}
-            value = prediction.get("value")
-            lines.append(f"| {name} | {m['unit']} | {m['nominal']:.4g} | [{_cell(low)}, {_cell(high)}] | "
-                         f"{m.get('first_failure', m.get('note', ''))} | "
-                         f"{_cell(value) if prediction else '-'} | {prediction.get('method', '')} |")
+            rows.append([name, m["unit"], m["nominal"], f"[{_cell(low)}, {_cell(high)}]",
+                         m.get("first_failure", m.get("note", "")),
+                         _cell(prediction.get("value")) if prediction else "-", prediction.get("method", "")])
+        lines += table_lines(["margin", "unit", "nominal", "bracket [acceptable, not]", "first failure",
+                              "linear prediction", "method"], rows, formats={"nominal": ".4g"})
         lines.append("")
     return "\n".join(lines)
