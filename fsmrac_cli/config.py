@@ -84,14 +84,18 @@ class LimitsConfig(Section):
 
 
 class SimulationConfig(Section):
-    """Divergence detection, after every plant step: the run stops (status ``diverged``) when a
-    state or the weights leave these bounds or are not finite. The defaults are far outside
-    every shipped scenario that stays ok (they reach 7.5 deg, 5 deg/s, 21 deg, |W| 53)."""
+    """The integrator of the continuous states, and divergence detection, after every plant step:
+    the run stops (status ``diverged``) when a state or the weights leave these bounds or are not
+    finite. The defaults are far outside every shipped scenario that stays ok (they reach 7.5 deg,
+    5 deg/s, 21 deg, |W| 53)."""
 
     max_roll_angle_deg: float = Field(180.0, gt=0)
     max_roll_rate_deg_s: float = Field(1000.0, gt=0)
     max_aileron_deg: float = Field(90.0, gt=0, description="actuated aileron; beyond any real surface")
     max_weight_norm: float = Field(1.0e4, gt=0, description="|W| of an adaptive law")
+    integrator: Literal["rk4", "euler"] = Field(
+        "rk4", description="plant + actuator integration at plant_step: classic RK4 (the thesis), or "
+                           "explicit Euler x+ = x + h f(x, t) as published codes integrate")
 
 
 class Bound(Section):

@@ -35,11 +35,12 @@ Literal braces are doubled (``{{``). Slots (in loop order):
 ``shared_sample_end`` at each sample instant, after the runs (e.g. advance harmonics)
 ``shared_step``       every plant step, after the runs (e.g. the reference model)
 
-Continuous states are integrated by RK4 at the plant step: a block lists them in
-:meth:`Block.derivatives` (state name -> derivative template); inside a
-derivative template the continuous states, ``{ail}``, ``{delta}`` and ``{d}``
-(the disturbance at that stage's time) refer to the stage's values. ``{uc}``
-is held over the sample (ZOH).
+Continuous states are integrated at the plant step by the scenario's
+``simulation.integrator`` (classic RK4, or explicit Euler: one stage, at t): a
+block lists them in :meth:`Block.derivatives` (state name -> derivative
+template); inside a derivative template the continuous states, ``{ail}``,
+``{delta}`` and ``{d}`` (the disturbance at that stage's time) refer to the
+stage's values. ``{uc}`` is held over the sample (ZOH).
 
 Adding a component is one module with a config model, a builder returning a
 :class:`Block` subclass and one ``register`` line (README, "Adding a component").

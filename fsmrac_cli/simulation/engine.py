@@ -113,9 +113,9 @@ def flatten(top: list[tuple[str, Block]]) -> list[Flat]:
     return out
 
 
-def structure_key(flat: list[Flat]) -> tuple:
-    """What the generated code depends on: block types and their ``structure()``."""
-    return tuple((f.role, type(f.block).__module__, type(f.block).__qualname__, tuple(f.block.structure()))
+def structure_key(flat: list[Flat], integrator: str = "rk4") -> tuple:
+    """What the generated code depends on: the integrator, block types and their ``structure()``."""
+    return (integrator,) + tuple((f.role, type(f.block).__module__, type(f.block).__qualname__, tuple(f.block.structure()))
                  for f in flat)
 
 
@@ -255,11 +255,52 @@ def _indent(text: str, level: int) -> str:
 LANES = (1, 4)
 
 
+
+# ---------------------------------------------------------------------------
+# integrators of the continuous states (uc held over the step)
+# ---------------------------------------------------------------------------
+def _rk4_step(lay: Layout, rd: "Renderer", lanes) -> str:
+    """Classic RK4 over every continuous state, statement by statement across the lanes."""
+    rk = []
+    cont = lay.continuous
+
+    def deriv(stage: int) -> None:
+        for local, f, template in cont:
+            for l in lanes:
+                rk.append(f"k{stage}_{local}__{l} = " + rd.render(f, template, stage, l))
+
+    deriv(1)
+    for stage, factor in ((2, "hh"), (3, "hh"), (4, "h")):
+        for local, _, _ in cont:
+            for l in lanes:
+                rk.append(f"{local}_{stage}__{l} = {local}__{l} + {factor} * k{stage - 1}_{local}__{l}")
+        deriv(stage)
+    for local, _, _ in cont:
+        for l in lanes:
+            v = f"{local}__{l}"
+            rk.append(f"{v} = {v} + h6 * (k1_{v} + 2.0 * k2_{v} + 2.0 * k3_{v} + k4_{v})")
+    return "\n".join(rk)
+
+
+def _euler_step(lay: Layout, rd: "Renderer", lanes) -> str:
+    """Explicit (forward) Euler at the plant step, ``x+ = x + h f(x, t)``, as the published codes
+    integrate: every derivative at the current state (stage 1, the disturbance at t), then the update."""
+    out = [f"k1_{local}__{l} = " + rd.render(f, template, 1, l) for local, f, template in lay.continuous for l in lanes]
+    out += [f"{local}__{l} = {local}__{l} + h * k1_{local}__{l}" for local, _, _ in lay.continuous for l in lanes]
+    return "\n".join(out)
+
+
+#: ``simulation.integrator`` -> generator of the step of the continuous states
+INTEGRATORS = {"rk4": _rk4_step, "euler": _euler_step}
+
 # ---------------------------------------------------------------------------
 # the generated kernel
 # ---------------------------------------------------------------------------
-def generate(lay: Layout) -> str:
-    """Source of the kernel module for this layout: ``kernel_<L>`` for every L in :data:`LANES`."""
+def generate(lay: Layout, integrator: str = "rk4") -> str:
+    """Source of the kernel module for this layout: ``kernel_<L>`` for every L in :data:`LANES`,
+    the continuous states advanced by ``integrator`` (a key of :data:`INTEGRATORS`)."""
+    if integrator not in INTEGRATORS:
+        raise TemplateError(f"unknown integrator {integrator!r}; known: {sorted(INTEGRATORS)}")
     for f in lay.flat:
         unknown = set(f.block.code()) - set(SLOTS)
         if unknown:
@@ -269,12 +310,12 @@ def generate(lay: Layout) -> str:
               "import math\n\nimport numpy as np\nfrom numba import njit\n\n"
               f"FASTMATH = set({sorted(FASTMATH)!r})\n")
     extra = "".join(dict.fromkeys(f.block.helpers() for f in lay.flat if f.block.helpers()))
-    source = header + HELPERS + extra + "".join(_kernel(lay, lanes) for lanes in LANES)
+    source = header + HELPERS + extra + "".join(_kernel(lay, lanes, integrator) for lanes in LANES)
     # drop the blank lines empty slots leave
     return "\n".join(line for line in source.split("\n") if line.strip()) + "\n"
 
 
-def _kernel(lay: Layout, L: int) -> str:
+def _kernel(lay: Layout, L: int, integrator: str) -> str:
     rd = Renderer(lay)
     flat = lay.flat
     lanes = range(L)
@@ -337,26 +378,7 @@ def _kernel(lay: Layout, L: int) -> str:
         for l in lanes)
     any_alive = " or ".join(f"alive__{l}" for l in lanes)
 
-    # RK4 over every continuous state (classic, uc held), statement by statement across the lanes
-    rk = []
-    cont = lay.continuous
-
-    def deriv(stage: int) -> None:
-        for local, f, template in cont:
-            for l in lanes:
-                rk.append(f"k{stage}_{local}__{l} = " + rd.render(f, template, stage, l))
-
-    deriv(1)
-    for stage, factor in ((2, "hh"), (3, "hh"), (4, "h")):
-        for local, _, _ in cont:
-            for l in lanes:
-                rk.append(f"{local}_{stage}__{l} = {local}__{l} + {factor} * k{stage - 1}_{local}__{l}")
-        deriv(stage)
-    for local, _, _ in cont:
-        for l in lanes:
-            v = f"{local}__{l}"
-            rk.append(f"{v} = {v} + h6 * (k1_{v} + 2.0 * k2_{v} + 2.0 * k3_{v} + k4_{v})")
-    rk4 = nl.join(rk)
+    rk4 = INTEGRATORS[integrator](lay, rd, lanes)
 
     bounds = [(f, b) for f in flat if f.role == "lim" for b in f.block.bounds()]
     bounds += [(f, b) for f in flat if f.role != "lim" for b in f.block.bounds()]
@@ -537,14 +559,15 @@ class Compiled:
 _COMPILED: dict[tuple, Compiled] = {}
 
 
-def compiled_for(flat: list[Flat]) -> Compiled:
-    """The compiled kernel for this structure (generated, written and imported once per process)."""
-    key = structure_key(flat)
+def compiled_for(flat: list[Flat], integrator: str = "rk4") -> Compiled:
+    """The compiled kernel for this structure and integrator (generated, written and imported once
+    per process)."""
+    key = structure_key(flat, integrator)
     hit = _COMPILED.get(key)
     if hit is not None:
         return hit
     lay = Layout.of(flat)
-    source = generate(lay)
+    source = generate(lay, integrator)
     modules = {type(f.block).__module__ for f in flat}
     digest = hashlib.sha256((component_sources_hash(modules) + source).encode()).hexdigest()
     directory = cache_dir()

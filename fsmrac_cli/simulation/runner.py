@@ -118,7 +118,7 @@ class RunData:
 
 def run_data(prepared: Prepared) -> RunData:
     flat = engine.flatten(prepared.blocks())
-    return RunData(prepared, flat, engine.compiled_for(flat))
+    return RunData(prepared, flat, engine.compiled_for(flat, prepared.scenario.simulation.integrator))
 
 
 def batch_key(data: RunData) -> str:
