@@ -400,27 +400,33 @@ def test_metrics_only_runs_draw_nothing_and_give_metrics(tmp_path):
     assert "time" not in ds.dims and float(ds.rms_error_deg) == result.metrics["rms_error_deg"]
 
 
-def test_law_study_figures(runs, tmp_path):
-    from fsmrac_cli.studies.laws import ACTUATOR_OMEGA, LAWS, SAMPLE_TIMES, plot_figures
+def test_law_study_figures(tmp_path):
+    import math
 
-    _, out = runs
-    laws = ["mfc", "mrac", "fsmrac", "mrac_emod"]
-    results = {}
-    for i, law in enumerate(laws):
-        name = {"mfc": "mfc", "mrac": "mrac", "fsmrac": "fs", "mrac_emod": "as_written"}[law]
-        results[law] = {
-            "step": [{"file": str(out[name][1])}],
-            "actuator": [{"point": {"actuator.omega": w}, "status": "ok" if w > 10 or i else "diverged",
-                          "rms_error_deg": 0.5 + i + 1.0 / w} for w in ACTUATOR_OMEGA],
-            "sample_time": [{"point": {"sample_time": h}, "status": "ok" if h < 0.02 else "diverged",
-                             "rms_error_deg": 0.1 * (i + 1) * (1 + 10 * h)} for h in SAMPLE_TIMES],
-        }
-    table = [{"label": LAWS[law], "monte_carlo_rms_error_deg": (0.2 * (i + 1), 0.05)} for i, law in enumerate(laws)]
+    from fsmrac_cli.studies.laws.figures import plot_matrix, plot_tradeoffs
+    from fsmrac_cli.studies.laws.protocol import Constraints
+    from fsmrac_cli.studies.laws.statistics import ranking
+
+    constraints = Constraints(delay_margin_s=0.01, rms_factor=2.0, max_command_gap_deg=5.0)
+    curves = {law: [{"point": (g,), "margin_s": 0.1 / g, "open": g == 1.0, "rms_error_deg": 1.0 / g + i,
+                     "command_gap_deg": g, "command_rate_deg_s": 100 * g, "feasible": g < 5, "chosen": g == 3.0}
+                    for g in (1.0, 3.0, 10.0)] for i, law in enumerate(("mrac", "l1"))}
+    labels = {"mrac": "MRAC (thesis)", "l1": "L1 (piecewise constant)"}
+
+    def rows(values):
+        return [{"seed": k, "status": "ok" if math.isfinite(v) else "diverged", "rms_error_deg": v}
+                for k, v in enumerate(values)]
+
+    rankings = {"challenge": ranking({"mrac": rows([1.0] * 4), "l1": rows([0.5] * 4)}, "mrac"),
+                "flight": ranking({"mrac": rows([2.0] * 4), "l1": rows([math.inf] * 4)}, "mrac")}
     with recording() as figures:
-        plot_figures(results, table, tmp_path)
-    assert sorted(p.name for p, _ in figures) == ["laws_actuator.png", "laws_monte_carlo.png", "laws_sample_time.png",
-                                                  "laws_step.png"]
-    reports = {p.name: look(fig, unitless=("law",)) for p, fig in figures}
-    assert any("diverged at" in t for t in reports["laws_step.png"]["legend"])
-    assert "✕ at the bottom: diverged (law's colour)" in reports["laws_sample_time.png"]["legend"]
-    assert reports["laws_sample_time.png"]["xlabels"] == ["sample time (ms)"]
+        plot_tradeoffs(curves, labels, constraints, tmp_path)
+        plot_matrix(rankings, labels, {"challenge": "thesis challenge (x)", "flight": "flight-realistic: y"}, tmp_path)
+    assert sorted(p.name for p, _ in figures) == ["laws_scenarios.png", "laws_tradeoff_activity.png",
+                                                  "laws_tradeoff_delay.png"]
+    reports = {p.name: look(fig, unitless=("scenario",)) for p, fig in figures}
+    assert reports["laws_tradeoff_delay.png"]["xlabels"] == ["measurement-path delay margin (ms)"]
+    assert "constraint: ≥ 10" in reports["laws_tradeoff_delay.png"]["legend"]
+    assert "constraint: ≤ 5" in reports["laws_tradeoff_activity.png"]["legend"]
+    assert {"MRAC (thesis)", "L1 (piecewise constant)", "tuned point"} <= set(reports["laws_tradeoff_delay.png"]["legend"])
+    assert "median run diverged" in reports["laws_scenarios.png"]["legend"]

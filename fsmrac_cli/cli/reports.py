@@ -41,20 +41,29 @@ app.add_typer(study_app, name="study")
 
 @study_app.command("laws")
 def study_laws(
-    out: Annotated[Path, typer.Option("--out", metavar="DIR", help="Report directory.")] = Path("results/laws"),
-    tune: Annotated[bool, typer.Option("--tune", help="Also rerun the gain-tuning sweeps (their table goes into LAWS.md).")] = False,
-    quick: Annotated[bool, typer.Option("--quick", help="Step, sine and wing-rock runs only (no Monte Carlo, no robustness sweeps).")] = False,
+    out: Annotated[Optional[Path], typer.Option("--out", metavar="DIR", help="Report directory (default results/laws, "
+                                                "with --quick results/laws-quick).")] = None,
+    quick: Annotated[bool, typer.Option("--quick", help="The same protocol small: 5 s runs, 2 tuning and 3 evaluation "
+                                                        "seeds, thinned grids, three scenarios (tests).")] = False,
     workers: Annotated[Optional[int], typer.Option("--workers", min=1, metavar="N", help="Worker processes (default: all cores).")] = None,
+    protocol: Annotated[Optional[Path], typer.Option("--protocol", metavar="FILE", help="Study protocol (default "
+                                                     "configs/laws/study/protocol.yaml).")] = None,
+    note: Annotated[str, typer.Option("--note", metavar="TEXT", help="A remark on the machine put beside the wall "
+                                      "time in the report (e.g. 'under load').")] = "",
     no_progress: NoProgress = False,
 ) -> None:
-    """Every law of configs/laws/ on the challenging case (step, sine, Monte Carlo, wing rock only, actuator and
-    sample-time sweeps): results/laws/LAWS.md with tables and figures."""
-    from ..errors import OutputError
+    """Every law of configs/laws/ tuned by one protocol (constraints: no divergence, delay margin, command
+    activity), then ranked on a matrix of scenarios with paired intervals: LAWS.md with tables and figures."""
+    from ..errors import ConfigError, OutputError
+    from ..studies.laws import PROTOCOL, default_out
     from ..studies.laws import study_laws as run_study
 
+    if out is None:  # a quick report never overwrites the committed full one by default
+        out = default_out(quick)
     log = (lambda message: None) if no_progress else (lambda message: typer.echo(message, err=True))
     try:
-        path = run_study(out, workers=workers, quick=quick, tune_gains=tune, log=log)
-    except OutputError as exc:
+        path = run_study(out, workers=workers, quick=quick, log=log, protocol_path=protocol or PROTOCOL,
+                         load_note=note)
+    except (OutputError, ConfigError) as exc:
         fail(str(exc))
     typer.echo(f"wrote {path}")
