@@ -278,7 +278,7 @@ class PointScore:
             out.append(f"{self.diverged} of {self.runs} diverged")
         if not self.delay_ok:
             out.append(f"delay margin < {c.delay_margin_s * 1e3:g} ms")
-        if not self.command_gap_deg <= c.max_command_gap_deg:
+        if math.isfinite(self.command_gap_deg) and self.command_gap_deg > c.max_command_gap_deg:
             out.append(f"RMS(uc − u) {self.command_gap_deg:.3g} > {c.max_command_gap_deg:g} deg")
         return out
 

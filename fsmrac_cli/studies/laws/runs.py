@@ -24,6 +24,7 @@ from typing import Callable, Optional
 import numpy as np
 
 from ...storage import atomic_path, check_writable
+from ...sweep.spec import Axis as SweepAxis
 from ...sweep.spec import SweepSpec
 from .protocol import (Law, Point, PointScore, Protocol, choose, extensions, nearest, overrides, point_text,
                        points)
@@ -48,11 +49,11 @@ def _pairs(fixed: dict, label: str) -> list:
     return [(key.split("."), value, f"{label} {key}") for key, value in fixed.items()]
 
 
-def _spec(name: str, law: Law, seeds, fixed: dict, out: Path, protocol: Protocol) -> SweepSpec:
+def _spec(name: str, law: Law, seeds, fixed: dict, out: Path, protocol: Protocol, axes: tuple = ()) -> SweepSpec:
     fixed = {**fixed, "output.decimate": 100, "output.traces": "none"}
     if protocol.duration is not None:
         fixed["duration"] = protocol.duration
-    return SweepSpec(name, law.path, [], tuple(seeds), _pairs(fixed, "study laws"), out, law.path).resolve()
+    return SweepSpec(name, law.path, list(axes), tuple(seeds), _pairs(fixed, "study laws"), out, law.path).resolve()
 
 
 class Runner:
@@ -208,9 +209,12 @@ def tradeoffs(protocol: Protocol, tuning: dict[str, dict], out: Path, workers: O
         law, axes = s["law"], s["axes"]
         line = [p for p in points(axes) if p[1:] == chosen[1:] and p in s["scores"]]
         line.sort(key=lambda p: p[0])
-        specs = [_spec(f"margin-{name}", law, protocol.tuning_seeds[:1], overrides(law, p), out, protocol)
-                 for p in line]
-        keys = [spec.runs[0].key for spec in specs]
+        key = axes[0].key
+        values = [overrides(law, p)[key] for p in line]
+        fixed = {k: v for k, v in overrides(law, chosen).items() if k != key}
+        spec = _spec(f"margin-{name}", law, protocol.tuning_seeds[:1], fixed, out, protocol,
+                     (SweepAxis(key, tuple(values)),))
+        keys = [run.key for run in spec.runs]
         cache = out / "tradeoff" / f"{name}.json"
         margins = None
         if cache.exists():
@@ -221,10 +225,10 @@ def tradeoffs(protocol: Protocol, tuning: dict[str, dict], out: Path, workers: O
                 margins = None
         if margins is None:
             log(f"study laws, trade-offs: {name}, delay margins at {len(line)} gains")
+            report = measure_sweep_margins(spec, workers, c.rms_factor, only=["delay_measurement"])
             margins = []
-            for spec in specs:
-                report = measure_sweep_margins(spec, workers, c.rms_factor, only=["delay_measurement"])
-                m = report["points"][0].get("margins", {}).get("delay_measurement")
+            for point in report["points"]:
+                m = point.get("margins", {}).get("delay_measurement")
                 margins.append(None if m is None else {"low": m["bracket"][0], "high": m["bracket"][1]})
             cache.parent.mkdir(parents=True, exist_ok=True)
             with atomic_path(cache) as tmp:
@@ -283,7 +287,7 @@ def l1_details(protocol: Protocol, entry_list: list[Entry], log: Log) -> list[di
         sigma = sig.get("sigma_hat")
         truth = sig["wing_rock"] + sig["gust"]
         out.append({"entry": entry.name, "label": entry.label, "sample_time": scenario.sample_time,
-                    "bandwidth": scenario.controller.bandwidth, "status": result.status,
+                    "bandwidth": getattr(scenario.controller, "bandwidth", math.nan), "status": result.status,
                     "sigma_hat_rms": float(np.sqrt(np.mean(sigma ** 2))) if sigma is not None else math.nan,
                     "truth_rms": float(np.sqrt(np.mean(truth ** 2))),
                     "uad_error_rms": result.metrics["rms_estimation_error"],
