@@ -67,7 +67,8 @@ def _controller_titles() -> list[str]:
     return [spec.config_model.model_config.get("title") or spec.name for spec in sorted(CONTROLLERS, key=lambda s: s.name)]
 
 
-def _pyplot():
+def pyplot():
+    """matplotlib.pyplot on the Agg backend (files only, no window)."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -76,7 +77,8 @@ def _pyplot():
     return plt
 
 
-def _save(fig, path: Path) -> Path:
+def save_figure(fig, path: Path) -> Path:
+    """Write ``fig`` to ``path`` as PNG atomically (recorded for the figure tests)."""
     with atomic_path(path) as tmp:
         fig.savefig(tmp, format="png", dpi=110)
     if RECORDED is not None:
@@ -138,7 +140,7 @@ def plain_log_ticks(axis, values: Optional[Sequence[float]] = None, factor: floa
 MAX_POINTS = 6000
 
 
-def _thin(signals: dict, weights=None):
+def thin_signals(signals: dict, weights=None):
     """Every k-th sample so that a line has at most MAX_POINTS points."""
     n = len(signals["time"])
     stride = max(1, n // MAX_POINTS)
@@ -147,6 +149,10 @@ def _thin(signals: dict, weights=None):
         index = np.r_[index, n - 1]  # the last sample too: lines end where the run ends
     thin = {k: v[index] for k, v in signals.items()}
     return thin, (None if weights is None else weights[index])
+
+
+#: the earlier private names, still used inside the package
+_pyplot, _save, _thin = pyplot, save_figure, thin_signals
 
 
 #: SI units of a record signal -> (shown units, factor): degrees at this edge only

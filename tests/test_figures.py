@@ -372,13 +372,13 @@ def test_margin_figure(tmp_path):
 
 
 def test_reproduction_own_figures(runs, tmp_path):
-    from fsmrac_cli.reproduce import _reference_step, _signal_plot
+    from fsmrac_cli.reproduce.figures import reference_step, signal_plot
 
     _, out = runs
     files = [(name, read_result(out[name][1])) for name in ("fs", "mfc")]
     with recording() as figures:
-        _reference_step(tmp_path / "fig_2_2.png", make())
-        _signal_plot(files, "gust", tmp_path / "fig_4_12.png", "gusts", "gust δ_ex, equivalent aileron (deg)")
+        reference_step(tmp_path / "fig_2_2.png", make())
+        signal_plot(files, "gust", tmp_path / "fig_4_12.png", "gusts", "gust δ_ex, equivalent aileron (deg)")
     reports = [look(fig, unitless=("reference roll angle per unit command",)) for _, fig in figures]
     assert reports[1]["legend"] == ["fs", "mfc"]
 
