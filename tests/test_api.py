@@ -1,4 +1,4 @@
-"""The Python API: docstring examples and the README's Python API section run here."""
+"""The Python API: docstring examples and the examples of docs/api.md run here."""
 
 import doctest
 import re
@@ -21,20 +21,18 @@ def test_docstring_examples(monkeypatch):
     assert outcome.attempted >= 8 and outcome.failed == 0
 
 
-def _readme_section(title: str) -> list[str]:
-    text = (ROOT / "README.md").read_text()
-    section = text.split(f"\n## {title}\n", 1)[1].split("\n## ", 1)[0]
-    return re.findall(r"```python\n(.*?)```", section, flags=re.S)
+def _python_blocks(page: str) -> list[str]:
+    return re.findall(r"```python\n(.*?)```", (ROOT / page).read_text(), flags=re.S)
 
 
-def test_readme_python_api_section_runs(tmp_path, monkeypatch, capsys):
-    blocks = _readme_section("Python API")
+def test_docs_python_api_page_runs(tmp_path, monkeypatch, capsys):
+    blocks = _python_blocks("docs/api.md")
     assert len(blocks) == 2
     (tmp_path / "configs").symlink_to(ROOT / "configs")
     monkeypatch.chdir(tmp_path)
     namespace: dict = {}
     for block in blocks:
-        exec(compile(block, "README.md", "exec"), namespace)
+        exec(compile(block, "docs/api.md", "exec"), namespace)
     ds, cube, table, first = namespace["ds"], namespace["cube"], namespace["table"], namespace["first"]
     assert ds.attrs["status"] == "ok" and ds.sizes["time"] == 5001 and int(ds.steps) == 50001
     assert namespace["cos1"].dims == ("time",)
