@@ -27,7 +27,7 @@ ROOT = Path(__file__).resolve().parents[1]
 
 from fsmrac_cli import peers  # noqa: E402
 from fsmrac_cli.config import load_scenario  # noqa: E402
-from fsmrac_cli.simulation import prepare, simulate  # noqa: E402
+from fsmrac_cli.running import prepare, simulate  # noqa: E402
 
 FSMRAC = ROOT / "configs" / "challenge.yaml"
 MRAC = ROOT / "configs" / "mrac_challenge_step.yaml"
@@ -63,7 +63,7 @@ def machine() -> str:
 KERNEL_CODE = """
 import statistics, sys, time
 from fsmrac_cli.config import load_scenario
-from fsmrac_cli.simulation import prepare, simulate
+from fsmrac_cli.running import prepare, simulate
 scenario = load_scenario(sys.argv[1], ["output.plots=false"])
 prepared = prepare(scenario)
 start = time.perf_counter()
@@ -163,7 +163,7 @@ def run(cmd, env=None) -> float:
 def jit_rows():
     """Compile (empty cache) and load (warm cache) costs of the kernel, in fresh processes."""
     code = ("import time; t0 = time.perf_counter();"
-            "from fsmrac_cli.config import load_scenario; from fsmrac_cli.simulation import simulate;"
+            "from fsmrac_cli.config import load_scenario; from fsmrac_cli.running import simulate;"
             f"s = load_scenario(r'{FSMRAC}', ['duration=0.01']); t1 = time.perf_counter(); simulate(s);"
             "t2 = time.perf_counter(); simulate(s); t3 = time.perf_counter();"
             "print((t2 - t1) - (t3 - t2))")
@@ -195,7 +195,7 @@ def scaling_rows(durations):
     """Wall time and peak memory of one run per duration, each in a fresh process."""
     # peak resident memory from VmHWM (ru_maxrss would include the forking parent's)
     code = ("import sys, time; from fsmrac_cli.config import load_scenario;"
-            "from fsmrac_cli.simulation import simulate;"
+            "from fsmrac_cli.running import simulate;"
             f"s = load_scenario(r'{FSMRAC}', ['duration=' + sys.argv[1], 'output.decimate=1000']);"
             "simulate(load_scenario(r'%s', ['duration=0.01']));"
             "t = time.perf_counter(); r = simulate(s); t = time.perf_counter() - t;"
@@ -224,7 +224,7 @@ def sweep_scale_rows(kernel_seconds: float):
 BATCH_CODE = """
 import statistics, sys, time
 from fsmrac_cli.config import load_scenario
-from fsmrac_cli.simulation import runner
+from fsmrac_cli.running import runner
 base = load_scenario(sys.argv[1], ["output.plots=false", "output.traces=none"])
 def prepared(i):
     s = base.model_copy(update={"noise": base.noise.model_copy(update={"seed": 100 + i}),
@@ -251,7 +251,7 @@ PHASES_CODE = """
 import sys, tempfile, time
 from pathlib import Path
 from fsmrac_cli.sweep.spec import load_sweep
-from fsmrac_cli.simulation import runner
+from fsmrac_cli.running import runner
 from fsmrac_cli.storage import write_result
 t = time.perf_counter()
 spec = load_sweep(sys.argv[1], None, "0:64", ["output.traces=" + sys.argv[2], "output.decimate=" + sys.argv[3]], Path(tempfile.mkdtemp()))
@@ -328,7 +328,7 @@ def main() -> None:
 
     # Populate the numba cache first, so that no measurement includes compilation.
     subprocess.run([sys.executable, "-c", "from fsmrac_cli.config import load_scenario;"
-                    "from fsmrac_cli.simulation import simulate;"
+                    "from fsmrac_cli.running import simulate;"
                     f"[simulate(load_scenario(p, ['duration=0.01'])) for p in (r'{FSMRAC}', r'{MRAC}', r'{MFC}')]"],
                    check=True, cwd=ROOT)
     kernel = kernel_rows(repeats)

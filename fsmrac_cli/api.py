@@ -32,13 +32,15 @@ def run_scenario(scenario: Scenario, out_dir: Optional[Path] = None, plots: Opti
                  progress: Optional[Callable[[float], None]] = None) -> RunOutput:
     """Simulate ``scenario`` and write ``<dir>/<name>.h5`` (+ PNGs). Diverged runs are
     written too, with ``status = diverged``, never as a normal result."""
-    from .simulation import simulate
+    from .plotting import plot_result
+    from .running import simulate
+    from .storage import write_result
 
     directory = Path(out_dir) if out_dir is not None else scenario.output_dir
     check_writable(directory)
     result = simulate(scenario, progress=progress)
-    path = result.save(directory / f"{scenario.name}.h5")
-    pngs = result.plot(directory, scenario.name) if (scenario.output.plots if plots is None else plots) else []
+    path = write_result(result, directory / f"{scenario.name}.h5")
+    pngs = plot_result(result, directory, scenario.name) if (scenario.output.plots if plots is None else plots) else []
     return RunOutput(result, path, pngs)
 
 
@@ -79,7 +81,7 @@ def to_dataset(run: dict):
     import numpy as np
     import xarray as xr
 
-    from .simulation.result import METRICS, SIGNALS
+    from .simulation.recorded import METRICS, SIGNALS
 
     signals = run.get("signals") or {}
     info = {**SIGNALS, **(run.get("signal_info") or {})}
@@ -116,7 +118,7 @@ def simulate(scenario, overrides=None, progress: Optional[Callable[[float], None
     """
     from . import __version__
     from .quantities import component_words
-    from .simulation import simulate as run
+    from .running import simulate as run
 
     if not isinstance(scenario, Scenario):
         scenario = load(scenario, overrides)
@@ -186,7 +188,7 @@ def sweep_footprint(spec) -> tuple[float, float]:
 
 def design_summary(scenario: Scenario) -> dict:
     """Gains and matrices of the scenario's controller, computed from the config."""
-    from .simulation import prepare
+    from .running import prepare
 
     prepared = prepare(scenario)
     law = prepared.law
@@ -212,7 +214,7 @@ def analysis_report(scenario: Scenario, directory: Path, open_loop_angle_rad: Op
     from .analysis import frequency, stability
     from .analysis.l1_margin import l1_analysis
     from .analysis.open_loop import open_loop_analysis
-    from .simulation import design_law
+    from .running import design_law
 
     report = {"design": design_summary(scenario)}
     report["open_loop"] = open_loop_analysis(scenario, open_loop_angle_rad, open_loop_rate_rad_s)

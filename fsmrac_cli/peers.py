@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from fsmrac_cli.simulation.runner import CHUNK_SAMPLES
+from fsmrac_cli.running.runner import CHUNK_SAMPLES
 
 
 def _signals(prepared, n_samples):

@@ -155,9 +155,9 @@ _SHOWN = {"rad": ("deg", DEG), "rad/s": ("deg/s", DEG), "rad/s^2": ("deg/s²", D
 
 def shown(name: str, info: Optional[dict] = None) -> tuple[str, float]:
     """Units a figure shows a record signal in, and the factor from its declared SI
-    units (``info``: a run's ``signal_info``, else :data:`simulation.result.SIGNALS`)."""
+    units (``info``: a run's ``signal_info``, else :data:`simulation.recorded.SIGNALS`)."""
     if info is None or name not in info:
-        from .simulation.result import SIGNALS as info
+        from .simulation.recorded import SIGNALS as info
     units = info[name][0] if name in info else ""
     return _SHOWN.get(units, (units, 1.0))
 

@@ -3,8 +3,8 @@ turns declarations into axis labels, legends, file attributes and listings.
 
 Nothing here is a parallel list. The sources are
 
-* record signals and metrics: :data:`~fsmrac_cli.simulation.result.SIGNALS` and
-  :data:`~fsmrac_cli.simulation.result.METRICS` (name -> units, long name);
+* record signals and metrics: :data:`~fsmrac_cli.simulation.recorded.SIGNALS` and
+  :data:`~fsmrac_cli.simulation.recorded.METRICS` (name -> units, long name);
 * config keys: the pydantic models — the scenario's own fields and, for a
   component section, the model its registry holds for the section's ``kind``.
   A field's units are ``json_schema_extra={"units": ...}`` when declared, else
@@ -131,16 +131,16 @@ def key_quantity(key: str, scenario=None) -> Quantity:
 
 
 def signal_quantity(name: str) -> Quantity:
-    """A record signal from :data:`~fsmrac_cli.simulation.result.SIGNALS`."""
-    from .simulation.result import SIGNALS
+    """A record signal from :data:`~fsmrac_cli.simulation.recorded.SIGNALS`."""
+    from .simulation.recorded import SIGNALS
 
     units, long_name = SIGNALS[name]
     return Quantity(name, long_name, units, long_name)
 
 
 def metric_quantity(name: str) -> Quantity:
-    """A run metric from the declared list (:data:`~fsmrac_cli.simulation.result.METRICS`)."""
-    from .simulation.result import METRICS
+    """A run metric from the declared list (:data:`~fsmrac_cli.simulation.recorded.METRICS`)."""
+    from .simulation.recorded import METRICS
 
     units, long_name = METRICS.get(name, ("", name.replace("_", " ")))
     return Quantity(name, long_name, units, long_name)

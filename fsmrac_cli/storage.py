@@ -13,7 +13,7 @@ Layout::
                       run's blocks declare (fsmrac_cli.simulation.blocks.Signal)
     /signals/weights  (time, basis) where the controller records a weight vector
     /signals/basis    the basis functions' labels (strings): the coordinate of 'basis'
-    /metrics/<name>   scalar dataset per metric (simulation.result.METRICS), attrs units,
+    /metrics/<name>   scalar dataset per metric (simulation.recorded.METRICS), attrs units,
                       long_name; ``steps`` is an integer. The same values are attributes
                       of /metrics (the 0.1 layout) for readers of that.
 """
@@ -160,7 +160,7 @@ def write_result(result, path: Path, attrs: Optional[dict] = None) -> Path:
 
             f.attrs["code_hash"] = result.code_hash
             f.attrs["divergence_reason"] = result.divergence_reason
-            from .simulation.result import METRICS
+            from .simulation.recorded import METRICS
 
             if result.signals:  # output.traces: none stores metrics and status only
                 group = f.create_group("signals")

@@ -11,7 +11,7 @@ from fsmrac_cli.analysis.frequency import mfc_design_for
 from fsmrac_cli.analysis.rejection import fitted_amplitude, run_rejection
 from fsmrac_cli.cli import app
 from fsmrac_cli.config import load_scenario
-from fsmrac_cli.simulation import simulate
+from fsmrac_cli.running import simulate
 
 from conftest import CONFIGS, make
 

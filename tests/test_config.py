@@ -6,7 +6,7 @@ import pytest
 
 from fsmrac_cli.config import load_scenario
 from fsmrac_cli.errors import ConfigError
-from fsmrac_cli.simulation import simulate
+from fsmrac_cli.running import simulate
 
 from conftest import CONFIGS
 

@@ -19,7 +19,8 @@ from fsmrac_cli.cli import app
 from fsmrac_cli.config import load_scenario
 from fsmrac_cli.errors import ConfigError
 from fsmrac_cli.plant.delta_wing import evaluate_terms
-from fsmrac_cli.simulation import prepare, simulate, simulate_batch
+from fsmrac_cli.running import prepare, simulate, simulate_batch
+from fsmrac_cli.storage import write_result
 
 import toy_laws
 from conftest import CONFIGS, QUIET, ROOT, make
@@ -130,7 +131,7 @@ def test_batch_refuses_mixed_structures():
 PROBE = textwrap.dedent("""
     import json, sys
     from fsmrac_cli.config import scenario_from_dict
-    from fsmrac_cli.simulation import runner
+    from fsmrac_cli.running import runner
     scenario = scenario_from_dict({"name": "probe", "duration": 0.5, "controller": {"kind": "mfc"},
                                    "disturbance": {"kind": "filtered_gust"}, "output": {"plots": False}})
     data = runner.run_data(runner.prepare(scenario))
@@ -236,7 +237,7 @@ def test_steps_is_an_integer_and_metrics_only_output(tmp_path):
     assert result.signals == {} and result.weights is None
     full = simulate(make())
     np.testing.assert_equal(result.metrics, full.metrics)
-    path = result.save(tmp_path / "m.h5")
+    path = write_result(result, tmp_path / "m.h5")
     with h5py.File(path, "r") as f:
         assert "signals" not in f and int(f["metrics"].attrs["steps"]) == 50001
 
@@ -250,7 +251,7 @@ def test_quiet_loop_with_every_shipped_law_stays_at_zero():
 
 # -- sweeps run in batches ------------------------------------------------------------
 def test_monte_carlo_sweep_runs_in_batches_and_each_file_equals_the_run_alone(tmp_path):
-    from fsmrac_cli.simulation.runner import run_identity
+    from fsmrac_cli.running.runner import run_identity
     from fsmrac_cli.storage import read_result
     from fsmrac_cli.sweep import execute
     from fsmrac_cli.sweep.run import run_sweep

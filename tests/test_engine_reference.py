@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 from fsmrac_cli.config import load_scenario
-from fsmrac_cli.simulation import simulate
+from fsmrac_cli.running import simulate
 
 DATA = Path(__file__).parent / "data"
 ROOT = Path(__file__).resolve().parents[1]

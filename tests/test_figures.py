@@ -9,9 +9,9 @@ import numpy as np
 import pytest
 
 from fsmrac_cli import plotting
-from fsmrac_cli.plotting import controller_color, recording
-from fsmrac_cli.simulation import simulate
-from fsmrac_cli.storage import read_result
+from fsmrac_cli.plotting import controller_color, plot_result, recording
+from fsmrac_cli.running import simulate
+from fsmrac_cli.storage import read_result, write_result
 from fsmrac_cli.sweep.plots import plot_sweep
 from fsmrac_cli.sweep.spec import Axis
 
@@ -122,7 +122,7 @@ def runs(tmp_path_factory):
         result = simulate(make(name=name, duration=4.0, controller=controller,
                                command={"kind": "step_sequence", "amplitude_deg": 5.0, "period": 4.0},
                                simulation={"max_aileron_deg": 1e12, "max_roll_rate_deg_s": 1e12}))
-        out[name] = (result, result.save(directory / f"{name}.h5"))
+        out[name] = (result, write_result(result, directory / f"{name}.h5"))
     assert out["as_written"][0].status == "diverged" and out["fs"][0].ok
     return directory, out
 
@@ -134,7 +134,7 @@ def _by_name(figures, suffix):
 def test_run_figures(runs):
     directory, out = runs
     with recording() as figures:
-        paths = out["fs"][0].plot(directory, "fs")
+        paths = plot_result(out["fs"][0], directory, "fs")
     assert [p.name for p in paths] == [f"fs_{k}.png" for k in ("roll_angle", "tracking_error", "aileron",
                                                                 "disturbance", "weights")]
     for _, fig in figures:
@@ -169,8 +169,8 @@ def test_run_figures(runs):
 def test_state_basis_weights_and_mfc_figures(runs):
     directory, out = runs
     with recording() as figures:
-        out["mrac"][0].plot(directory, "mrac")
-        out["mfc"][0].plot(directory, "mfc")
+        plot_result(out["mrac"][0], directory, "mrac")
+        plot_result(out["mfc"][0], directory, "mfc")
     for _, fig in figures:
         look(fig)
     assert len(figures) == 9  # MFC adapts nothing: no weights figure
@@ -183,7 +183,7 @@ def test_diverged_run_figures_mark_the_divergence(runs):
     directory, out = runs
     result = out["as_written"][0]
     with recording() as figures:
-        result.plot(directory, "as_written")
+        plot_result(result, directory, "as_written")
     for _, fig in figures:
         report = look(fig)
         assert f"diverged at {result.diverged_at:.3f} s" in " ".join(report["legend"])
@@ -395,8 +395,8 @@ def test_metrics_only_runs_draw_nothing_and_give_metrics(tmp_path):
     from fsmrac_cli import api
 
     result = simulate(make(duration=0.5, output={"traces": "none", "plots": False}))
-    assert result.plot(tmp_path, "none") == [] and list(tmp_path.iterdir()) == []
-    ds = api.to_dataset(read_result(result.save(tmp_path / "none.h5")))
+    assert plot_result(result, tmp_path, "none") == [] and list(tmp_path.iterdir()) == []
+    ds = api.to_dataset(read_result(write_result(result, tmp_path / "none.h5")))
     assert "time" not in ds.dims and float(ds.rms_error_deg) == result.metrics["rms_error_deg"]
 
 

@@ -180,7 +180,7 @@ def test_kill_9_during_the_hdf5_write_leaves_a_temporary_that_the_next_run_remov
         import os, signal
         import h5py
         from fsmrac_cli.config import load_scenario
-        from fsmrac_cli.simulation import simulate
+        from fsmrac_cli.running import simulate
         from fsmrac_cli import storage
 
         result = simulate(load_scenario({str(CONFIGS / 'mfc_challenge_step.yaml')!r}, ["duration=0.5"]))

@@ -8,7 +8,7 @@ from numpy.testing import assert_array_equal
 from scipy.linalg import expm
 
 from fsmrac_cli.design.models import plant_matrices
-from fsmrac_cli.simulation import runner, simulate
+from fsmrac_cli.running import runner, simulate
 
 import toy_laws
 from conftest import CONTROLLERS, QUIET, make

@@ -21,7 +21,7 @@ from fsmrac_cli.config import load_scenario
 from fsmrac_cli.controllers.rbf import RbfBasisConfig, rbf_features
 from fsmrac_cli.design.models import adaptive_reference_model
 from fsmrac_cli.errors import ConfigError
-from fsmrac_cli.simulation import simulate
+from fsmrac_cli.running import simulate
 
 from conftest import CONFIGS, make
 from reference_laws import (HistoryStack, WindowEstimate, dead_zone_step, e_modification_step, projection_radius,
@@ -273,7 +273,7 @@ def test_l1_wide_filter_approaches_ideal_cancellation():
 def test_l1_delay_margin_bound():
     """L = (wc / s) / (1 - theta' H): PM close to 90 deg at wc, tau = PM / wc; with the 50 rad/s actuator
     the loop has no margin left once wc is large (and the runs diverge there)."""
-    from fsmrac_cli.simulation.runner import prepare
+    from fsmrac_cli.running.runner import prepare
 
     law = prepare(make(controller={"kind": "l1", "bandwidth": 20.0})).law
     bound = law.delay_margin([0.5504, 0.1414])

@@ -9,10 +9,11 @@ from numpy.testing import assert_array_equal
 from fsmrac_cli.errors import ConfigError
 from fsmrac_cli.plant.actuator import ActuatorBlock
 from fsmrac_cli.plant.limits import LimitedActuatorBlock
-from fsmrac_cli.simulation import prepare, simulate
-from fsmrac_cli.simulation import runner
+from fsmrac_cli.running import prepare, simulate
+from fsmrac_cli.running import runner
 from fsmrac_cli.simulation.delay import DelayedSensorBlock
 from fsmrac_cli.simulation.standard import SensorBlock
+from fsmrac_cli.storage import write_result
 
 from conftest import make
 
@@ -116,7 +117,7 @@ def test_limits_and_delay_recorded_in_the_run_file(tmp_path):
     from fsmrac_cli.storage import read_result
 
     result = simulate(make(duration=0.5, actuator={"limit_deg": 3.0}, delay={"command": 0.001}))
-    data = read_result(result.save(tmp_path / "run.h5"))
+    data = read_result(write_result(result, tmp_path / "run.h5"))
     assert {"aileron_servo_command", "aileron_saturated", "aileron_rate"} <= set(data["signals"])
     assert data["metrics"]["saturated_fraction"] == pytest.approx(result.metrics["saturated_fraction"])
     assert data["metrics"]["peak_aileron_rate_deg_s"] > 0.0

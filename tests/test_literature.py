@@ -7,7 +7,7 @@ from fsmrac_cli.config import load_scenario
 from fsmrac_cli.errors import ConfigError
 from fsmrac_cli.plant.presets import PRESETS
 from fsmrac_cli.signals import COMMANDS
-from fsmrac_cli.simulation import simulate
+from fsmrac_cli.running import simulate
 
 from conftest import CONFIGS, make
 

@@ -13,7 +13,7 @@ from fsmrac_cli.analysis.linear_margins import (
 from fsmrac_cli.analysis.margins import MarginSpec, _Search, measure_margins
 from fsmrac_cli.cli import app
 from fsmrac_cli.config import load_scenario
-from fsmrac_cli.simulation import simulate
+from fsmrac_cli.running import simulate
 
 from conftest import CONFIGS
 
@@ -67,7 +67,7 @@ def test_mfc_sample_time_bracket_contains_the_switch_and_the_linear_prediction()
 
 
 def test_exact_delay_margin_agrees_with_a_pade_closed_loop():
-    from fsmrac_cli.simulation import design_law
+    from fsmrac_cli.running import design_law
 
     scenario = load_scenario(CONFIGS / "challenge.yaml")
     a, b, c = _adaptive_loop(scenario, design_law(scenario))

@@ -5,7 +5,7 @@ python-control nlsys closed loop), to rounding."""
 import numpy as np
 import pytest
 
-from fsmrac_cli.simulation import prepare, simulate
+from fsmrac_cli.running import prepare, simulate
 
 from fsmrac_cli import peers
 

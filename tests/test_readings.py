@@ -11,7 +11,7 @@ from numpy.testing import assert_array_equal
 from fsmrac_cli.signals.disturbances import FilteredGustConfig, gust_table
 from fsmrac_cli.signals.filters import resonant_sos
 from fsmrac_cli.signals.noise import GaussianNoiseConfig, build_gaussian
-from fsmrac_cli.simulation import simulate
+from fsmrac_cli.running import simulate
 
 from conftest import make
 

@@ -12,8 +12,9 @@ import yaml
 from typer.testing import CliRunner
 
 from fsmrac_cli.cli import app
-from fsmrac_cli.simulation import simulate
-from fsmrac_cli.simulation.result import METRICS
+from fsmrac_cli.running import simulate
+from fsmrac_cli.simulation.recorded import METRICS
+from fsmrac_cli.storage import write_result
 
 from conftest import CONFIGS, make
 
@@ -24,7 +25,7 @@ runner = CliRunner()
 def run_file(tmp_path_factory):
     directory = tmp_path_factory.mktemp("where-it-went")
     result = simulate(make(duration=1.0))
-    return result, result.save(directory / "test.h5")
+    return result, write_result(result, directory / "test.h5")
 
 
 def test_metrics_carry_units_and_steps_is_an_integer(run_file):
@@ -142,7 +143,7 @@ def test_help_shows_metavars_not_python_types():
 
 
 def test_plural():
-    from fsmrac_cli.cli import plural
+    from fsmrac_cli.cli.common import plural
 
     assert (plural(1, "plot"), plural(0, "plot"), plural(5, "plot")) == ("1 plot", "0 plots", "5 plots")
 

@@ -5,8 +5,9 @@ import numpy as np
 import pytest
 import yaml
 
-from fsmrac_cli.simulation import SIGNALS, simulate
-from fsmrac_cli.storage import read_result
+from fsmrac_cli.running import simulate
+from fsmrac_cli.simulation import SIGNALS
+from fsmrac_cli.storage import read_result, write_result
 
 from conftest import make
 
@@ -15,7 +16,7 @@ from conftest import make
 def run_file(tmp_path_factory):
     directory = tmp_path_factory.mktemp("run")
     result = simulate(make(duration=2.0))
-    return result, result.save(directory / "test.h5")
+    return result, write_result(result, directory / "test.h5")
 
 
 def test_layout_with_h5py(run_file):
@@ -72,13 +73,13 @@ def test_a_failed_write_leaves_nothing(tmp_path, monkeypatch):
 
     monkeypatch.setattr(storage, "versions", boom)
     with pytest.raises(RuntimeError):
-        result.save(tmp_path / "x.h5")
+        write_result(result, tmp_path / "x.h5")
     assert list(tmp_path.iterdir()) == []
 
 
 def test_diverged_run_is_marked(tmp_path):
     result = simulate(make(controller={"kind": "fsmrac", "leakage": "gamma_sigma"}))
-    path = result.save(tmp_path / "d.h5")
+    path = write_result(result, tmp_path / "d.h5")
     with h5py.File(path, "r") as f:
         assert f.attrs["status"] == "diverged"
         assert f.attrs["diverged_at"] == pytest.approx(result.diverged_at)

@@ -13,7 +13,7 @@ from fsmrac_cli.signals import DISTURBANCES
 from fsmrac_cli.signals.turbulence import (
     FT_S_PER_KNOT, DrydenRollConfig, dryden_roll, gust_roll_rate_table, scale_and_intensity,
 )
-from fsmrac_cli.simulation import simulate
+from fsmrac_cli.running import simulate
 
 from conftest import QUIET, make
 

@@ -186,7 +186,7 @@ def _zoh_stable(a, b, c, sample_time: float) -> bool:
 
 def linear_predictions(scenario) -> dict:
     """Predicted margins, keyed as :func:`fsmrac_cli.analysis.margins.margin_specs` names them."""
-    from ..simulation import design_law
+    from ..running import design_law
 
     law = design_law(scenario)
     out: dict = {}

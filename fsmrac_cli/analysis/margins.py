@@ -108,7 +108,7 @@ def _effectiveness(scenario) -> float:
 def _probe(job) -> dict:
     """Worker: one run, no file written. ``job = (scenario dict, nominal dict or None)``."""
     from ..config import scenario_from_dict
-    from ..simulation import prepare, simulate
+    from ..running import prepare, simulate
 
     data, design_from = job
     try:

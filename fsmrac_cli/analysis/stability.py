@@ -111,7 +111,7 @@ def margins(a, b, c) -> dict:
 def adaptive_loop_analysis(scenario) -> dict:
     """Both leakage forms of the scenario's adaptive law, linearised, if the law has a
     linearisation at W = 0 (it says so: :meth:`ControllerLaw.linearisation`); else the nominal loop."""
-    from ..simulation import design_law
+    from ..running import design_law
 
     law = design_law(scenario)
     linear = law.linearisation()

@@ -16,7 +16,7 @@ the plant is ``x' = Am x + b (u_l1 + sigma)``, ``Am = Ar``, ``b = [1, 0]'``,
 ``a = exp(-wc Ts)``. The recorded ``adaptive_input`` is ``uad = C(sigma^_1)``,
 the estimate of the moment it cancels (``uc = -Kr x_m + C(kg r) - uad``), so the
 metric ``rms_estimation_error`` compares it with ``Delta + delta_ex``.
-:func:`fsmrac_cli.analysis.l1_margin.delay_margin_bound` gives the
+:func:`fsmrac_cli.design.l1_margin.delay_margin_bound` gives the
 time-delay-margin lower bound (``fsmrac analyze``).
 
 YAML: ``controller: {kind: l1, bandwidth: 20.0}`` (rad/s).
@@ -29,6 +29,7 @@ from typing import Literal
 import numpy as np
 from pydantic import ConfigDict, Field
 
+from ..design.l1_margin import delay_margin_bound
 from ..design.linalg import expm
 from ..design.models import adaptive_reference_model, with_angle_integral, zoh_discretise
 from ..schema import ComponentConfig
@@ -93,9 +94,7 @@ class L1Law(ControllerLaw):
                 Signal("sigma_hat", "rad/s^2", "L1 matched estimate sigma^_1 (before the filter)", "{sigma_hat}", 26))
 
     def delay_margin(self, theta, actuator=None) -> dict:
-        """Time-delay-margin lower bound of the LTI reference system (:mod:`fsmrac_cli.analysis.l1_margin`)."""
-        from ..analysis.l1_margin import delay_margin_bound
-
+        """Time-delay-margin lower bound of the LTI reference system (:mod:`fsmrac_cli.design.l1_margin`)."""
         return delay_margin_bound(self.am, theta, self.config.bandwidth, actuator)
 
 

@@ -15,7 +15,8 @@ from pydantic import Field
 
 from ..registry import Registry
 from ..schema import ComponentConfig
-from ..simulation.blocks import Block, Signal
+from .actuator_block import ActuatorBlock
+from .limits import LimitedActuatorBlock
 
 
 @dataclass(frozen=True)
@@ -39,39 +40,10 @@ class ActuatorModel:
         w, z = self.omega, self.zeta
         return np.array([[0.0, 1.0], [-w * w, -2.0 * z * w]]), np.array([[0.0], [w * w]])
 
-    def kernel_block(self) -> "ActuatorBlock":
+    def kernel_block(self) -> ActuatorBlock:
         if self.limited:
-            from .limits import LimitedActuatorBlock
-
             return LimitedActuatorBlock(self)
         return ActuatorBlock(self)
-
-
-class ActuatorBlock(Block):
-    """Compiled side of (2.6): states ``u`` (rad), ``du`` (rad/s); output ``ail = u``.
-
-    A limited or delayed actuator is another block with the same wires
-    (``ail``, ``ail_rate``): e.g. ``ail = min(max(u, -lim), lim)``.
-    """
-
-    def __init__(self, model: ActuatorModel) -> None:
-        self.model = model
-
-    def params(self):
-        w, z = self.model.omega, self.model.zeta
-        return {"w2": w * w, "two_zw": 2.0 * z * w}
-
-    def states(self):
-        return {"u": 0.0, "du": 0.0}
-
-    def derivatives(self):
-        return {"u": "{du}", "du": "{w2} * ({uc} - {u}) - {two_zw} * {du}"}
-
-    def outputs(self):
-        return {"ail": "{u}", "ail_rate": "{du}"}
-
-    def signals(self):
-        return (Signal("aileron", "rad", "actuated aileron u", "{u}", 9),)
 
 
 class SecondOrderActuatorConfig(ComponentConfig):

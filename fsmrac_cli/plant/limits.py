@@ -28,7 +28,7 @@ achieves), ``aileron_rate`` (rad/s) and ``aileron_saturated`` (1 while the
 surface is on a stop or at the rate limit, or the command is beyond the
 travel); metrics ``saturated_fraction`` (of the plant steps) and
 ``peak_aileron_rate_deg_s``. With no limit and no delay the plain
-:class:`~fsmrac_cli.plant.actuator.ActuatorBlock` is used: bit-identical runs.
+:class:`~fsmrac_cli.plant.actuator_block.ActuatorBlock` is used: bit-identical runs.
 """
 
 from __future__ import annotations
@@ -38,7 +38,7 @@ import math
 import numpy as np
 
 from ..simulation.blocks import Signal
-from .actuator import ActuatorBlock
+from .actuator_block import ActuatorBlock
 
 
 class LimitedActuatorBlock(ActuatorBlock):

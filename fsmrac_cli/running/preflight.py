@@ -12,7 +12,7 @@ from ..components import COMPONENTS
 from ..controllers import CONTROLLERS, DesignContext
 from ..errors import MAX_SHOWN
 from ..plant import ACTUATORS
-from ..simulation.result import SIGNALS
+from ..simulation.recorded import SIGNALS
 
 
 def build_law(scenario):

@@ -183,8 +183,3 @@ DISTURBANCES: Registry[Realiser] = Registry("disturbance")
 DISTURBANCES.register("filtered_gust", FilteredGustConfig, build_filtered_gust, "filtered random gust")
 DISTURBANCES.register("sine", SineDisturbanceConfig, build_sine_disturbance, "sinusoidal disturbance")
 DISTURBANCES.register("none", NoDisturbanceConfig, build_no_disturbance, "no external disturbance")
-
-from .turbulence import DrydenRollConfig, build_dryden_roll  # noqa: E402  (it builds ExternalDisturbance)
-
-DISTURBANCES.register("dryden_roll", DrydenRollConfig, build_dryden_roll,
-                      "MIL-F-8785C Dryden roll-rate turbulence through roll damping")

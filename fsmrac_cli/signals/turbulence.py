@@ -43,6 +43,7 @@ from pydantic import Field, model_validator
 
 from ..schema import ComponentConfig
 from ..seeding import generator
+from .disturbances import DISTURBANCES, ExternalDisturbance, Realiser
 
 #: ft/s per knot (international knot, 1852 m/h; 0.3048 m/ft).
 FT_S_PER_KNOT = 1852.0 / 3600.0 / 0.3048
@@ -212,9 +213,7 @@ def _ar1(xi, a, sigma):
     return out
 
 
-def build_dryden_roll(config: DrydenRollConfig):
-    from .disturbances import ExternalDisturbance, Realiser
-
+def build_dryden_roll(config: DrydenRollConfig) -> Realiser:
     gust = dryden_roll(config)
 
     def realise(duration: float) -> ExternalDisturbance:
@@ -226,3 +225,7 @@ def build_dryden_roll(config: DrydenRollConfig):
         f"b {config.span_ft:g} ft: sigma_p {gust.sigma_p_rad_s:.3g} rad/s, T_p {gust.time_constant_s:.3g} s; "
         f"L_p {config.damping_gain:g}, seed {config.seed})",
     )
+
+
+DISTURBANCES.register("dryden_roll", DrydenRollConfig, build_dryden_roll,
+                      "MIL-F-8785C Dryden roll-rate turbulence through roll damping")

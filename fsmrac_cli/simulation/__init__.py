@@ -1,20 +1,20 @@
-"""Simulation family: the engine (generated, compiled closed loop), the component contract
-(:mod:`.blocks`) and the Python wrapper that feeds it.
+"""The ground floor of the loop: the block contract (:mod:`.blocks`), the engine that
+generates and compiles the closed loop (:mod:`.engine`), delay lines (:mod:`.delay`),
+the loop's own blocks (:mod:`.standard`), metrics (:mod:`.metrics`) and the declared
+record (:mod:`.recorded`). It imports no component: components import it.
 
-Names are loaded lazily so that components can import :mod:`.blocks` without a cycle.
+Running a scenario is one floor up, in :mod:`fsmrac_cli.running`.
 """
 
-from importlib import import_module
+from .recorded import METRICS, SIGNALS
 
-_NAMES = {
-    "SIGNALS": ".result", "SimulationResult": ".result",
-    "Prepared": ".runner", "prepare": ".runner", "simulate": ".runner", "simulate_batch": ".runner", "design_law": ".runner",
-}
+_MOVED = {"Prepared", "SimulationResult", "design_law", "prepare", "simulate", "simulate_batch", "runner", "result"}
 
-__all__ = sorted(_NAMES)
+__all__ = ["METRICS", "SIGNALS"]
 
 
 def __getattr__(name):
-    if name in _NAMES:
-        return getattr(import_module(_NAMES[name], __name__), name)
+    if name in _MOVED:  # names that lived here before the run layer had its own floor
+        raise AttributeError(f"fsmrac_cli.simulation.{name} moved to fsmrac_cli.running.{name}: "
+                             f"import it from fsmrac_cli.running")
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -127,7 +127,7 @@ def run_chunk(
     Returns ``(instant divergence was detected or -1, next record row)``.
 
     ``z`` (reference model + its angle integral) has 5 entries; smaller models
-    are zero-padded (:func:`fsmrac_cli.simulation.runner.padded_reference`).
+    are zero-padded (:func:`fsmrac_cli.running.runner.padded_reference`).
     Harmonic ``q`` of the Fourier basis is advanced by its own rotation
     ``(cos q w0 dt, sin q w0 dt)`` each sample, re-anchored exactly every
     ``RESYNC_SAMPLES`` samples; a sinusoidal disturbance likewise by a rotation

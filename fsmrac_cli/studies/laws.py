@@ -546,7 +546,7 @@ def study_laws(out: Path = Path("results/laws"), workers: Optional[int] = None, 
 def chowdhary_section(out: Path, log: Callable[[str], None] = print) -> str:
     """Concurrent learning on Chowdhary's set-up: |W - W*| at the end, plain MRAC against CL."""
     from ..config import load_scenario
-    from ..simulation import simulate
+    from ..running import simulate
 
     path = CONFIG_DIR / "chowdhary_cl.yaml"
     scenario = load_scenario(path)

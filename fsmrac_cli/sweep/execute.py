@@ -9,8 +9,8 @@ Runs are grouped into batches: jobs whose scenarios look alike (same sections
 and kinds, same times, command and reference; they may differ in seeds and
 in any other number) go to a worker together, at most :data:`BATCH_RUNS` runs
 and :data:`BATCH_BYTES` of traces per task; the worker groups them by
-:func:`fsmrac_cli.simulation.runner.batch_key` and runs each group in lockstep
-(:func:`~fsmrac_cli.simulation.runner.simulate_batch`). Each run's file is
+:func:`fsmrac_cli.running.runner.batch_key` and runs each group in lockstep
+(:func:`~fsmrac_cli.running.runner.simulate_batch`). Each run's file is
 identical to running it alone.
 """
 
@@ -38,8 +38,8 @@ def warm_kernel(samples: Optional[list[dict]] = None) -> None:
     """Compile (or load from numba's cache) the kernels: the default FS-MRAC loop, and for each
     scenario dict in ``samples`` its loop alone and in a batch (a tiny run of 5 copies)."""
     from ..config import scenario_from_dict
-    from ..simulation import simulate, simulate_batch
-    from ..simulation.runner import prepare
+    from ..running import simulate, simulate_batch
+    from ..running.runner import prepare
 
     simulate(scenario_from_dict({"name": "warm", "duration": 0.01, "controller": {"kind": "fsmrac"},
                                  "disturbance": {"kind": "filtered_gust"}}))
@@ -107,7 +107,7 @@ def run_task(task: list, source: str, on_done: Optional[Callable[[str, dict], No
     """Worker task: validate, simulate (in batches where the structure allows), write every
     file; never raises (but ``on_done``, called as each file is written, may). Returns ``{key: row}``."""
     from ..config import scenario_from_dict
-    from ..simulation import runner
+    from ..running import runner
     from ..storage import write_result
 
     started = time.perf_counter()
@@ -199,7 +199,7 @@ def run_one(scenario_dict: dict, path: str, source: str) -> dict:
 
     started = time.perf_counter()
     try:
-        from ..simulation import simulate
+        from ..running import simulate
         from ..storage import write_result
 
         scenario = scenario_from_dict(scenario_dict, source)

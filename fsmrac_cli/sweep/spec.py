@@ -28,7 +28,7 @@ import numpy as np
 import yaml
 
 from ..config import Scenario, apply_pairs, parse_yaml, read_resolved, short, validate_scenario
-from ..simulation.runner import run_identity
+from ..running.runner import run_identity
 from ..errors import ConfigError
 
 _RANGE = re.compile(r"^\s*(logspace|linspace|range)\s*\((.*)\)\s*$")

@@ -77,7 +77,7 @@ def write_netcdf(rows: list[dict], axes: list, seeds: tuple, path: Path, attrs: 
     long_name; other values, e.g. controller sections, by their short text, with
     their words in ``<axis>_label``) and ``seed`` (-1 when the sweep replicates no
     seeds: the base scenario's own). Variables, each over every dimension: one per
-    metric (units from ``simulation.result.METRICS``; NaN unless the run is ok, so
+    metric (units from ``simulation.recorded.METRICS``; NaN unless the run is ok, so
     ``mean("seed")`` averages the runs that stayed bounded), ``status`` ("" for a cell
     that was not run, e.g. a seed that does not apply repeats another cell),
     ``diverged_at`` (s, NaN when none), ``seconds``, ``file``. ``rows`` carry

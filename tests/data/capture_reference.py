@@ -4,7 +4,7 @@ import hashlib, json, sys
 from pathlib import Path
 import numpy as np
 from fsmrac_cli.config import load_scenario
-from fsmrac_cli.simulation import simulate
+from fsmrac_cli.running import simulate
 
 EVERY = 250
 out = {}

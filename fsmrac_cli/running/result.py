@@ -1,37 +1,17 @@
-"""The result of one run: labelled signals with units, metrics, status.
+"""The result of one run as plain data: labelled signals with units, metrics, status.
 
-Plotting and storage are separate modules; :meth:`SimulationResult.save` and
-:meth:`SimulationResult.plot` hand off to them.
+It knows nothing of files or figures: :func:`fsmrac_cli.storage.write_result` writes it,
+:func:`fsmrac_cli.plotting.plot_result` draws it.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from pathlib import Path
 from typing import Optional
 
 import numpy as np
 
-#: name -> (units, long_name) of the signals every shipped loop records (the blocks declare
-#: them, :attr:`SimulationResult.signal_info` is what a run actually recorded).
-SIGNALS: dict[str, tuple[str, str]] = {
-    "time": ("s", "time"),
-    "command": ("rad", "roll-angle command r, as sampled by the controller"),
-    "roll_rate": ("rad/s", "roll rate p"),
-    "roll_angle": ("rad", "roll angle phi"),
-    "measured_roll_rate": ("rad/s", "measured roll rate p + n, held between samples"),
-    "measured_roll_angle": ("rad", "fed-back roll angle (integral of measured roll rate), held"),
-    "reference_roll_rate": ("rad/s", "reference-model roll rate"),
-    "reference_roll_angle": ("rad", "reference-model roll angle"),
-    "aileron_command": ("rad", "commanded aileron uc, held between samples"),
-    "aileron": ("rad", "actuated aileron u"),
-    "wing_rock": ("rad/s^2", "wing-rock moment Delta(phi, p) (2.4)"),
-    "gust": ("rad/s^2", "external disturbance delta_ex"),
-    "adaptive_input": ("rad", "adaptive input uad = W' beta (0 without adaptation)"),
-}
-
-#: metric -> (units, long_name): what every run reports; the one list is in :mod:`.metrics`.
-from .metrics import METRICS  # noqa: E402
+from ..simulation.recorded import SIGNALS
 
 
 @dataclass
@@ -81,13 +61,3 @@ class SimulationResult:
     @property
     def ok(self) -> bool:
         return self.status == "ok"
-
-    def save(self, path: Path) -> Path:
-        from ..storage import write_result
-
-        return write_result(self, path)
-
-    def plot(self, directory: Path, stem: str) -> list[Path]:
-        from ..plotting import plot_result
-
-        return plot_result(self, directory, stem)

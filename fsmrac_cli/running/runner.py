@@ -21,11 +21,11 @@ import numpy as np
 from ..controllers import CONTROLLERS, ControllerLaw, DesignContext
 from ..plant import ACTUATORS, PLANTS, ActuatorModel, PlantModel
 from ..signals import COMMANDS, DISTURBANCES, NOISES, Command, ExternalDisturbance, NoiseModel
-from . import engine
-from .metrics import ACCUMULATORS, metrics_from
+from ..simulation import engine
+from ..simulation.delay import delay_steps, sensor_block
+from ..simulation.metrics import ACCUMULATORS, metrics_from
+from ..simulation.standard import DisturbanceBlock, LimitsBlock, MetricsBlock
 from .result import SimulationResult
-from .delay import delay_steps, sensor_block
-from .standard import DisturbanceBlock, LimitsBlock, MetricsBlock
 
 #: Controller samples per kernel call. Fixed: part of what makes traces reproducible.
 CHUNK_SAMPLES = 1 << 16
