@@ -8,7 +8,7 @@ import pytest
 from fsmrac_cli.config import load_scenario
 from fsmrac_cli.errors import ConfigError
 from fsmrac_cli.plant.delta_wing import evaluate_terms
-from fsmrac_cli.simulation import runner, simulate
+from fsmrac_cli.running import runner, simulate
 
 import toy_laws
 from conftest import QUIET, ROOT, make
