@@ -26,7 +26,7 @@ import math
 from dataclasses import asdict, dataclass
 
 import numpy as np
-from numba import njit
+from ..caches import njit
 
 #: Default initial state when the scenario starts at the origin (an equilibrium of
 #: every bias-free model): phi0 = 0.1 rad, p0 = 0 (LITERATURE.md §1).

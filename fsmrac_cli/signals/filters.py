@@ -10,7 +10,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
+from ..caches import njit
 
 
 def _bilinear(zeros, poles, gain, fs):

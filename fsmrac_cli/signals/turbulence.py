@@ -38,7 +38,7 @@ from dataclasses import dataclass
 from typing import Literal
 
 import numpy as np
-from numba import njit
+from ..caches import njit
 from pydantic import Field, model_validator
 
 from ..schema import ComponentConfig

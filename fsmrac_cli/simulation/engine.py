@@ -517,11 +517,10 @@ def code_identity() -> str:
 
 
 def cache_dir() -> Path:
-    env = os.environ.get("FSMRAC_KERNEL_CACHE")
-    if env:
-        return Path(env)
-    base = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
-    return Path(base) / "fsmrac" / "kernels"
+    """The writable directory of generated kernels (fallbacks: :func:`fsmrac_cli.caches.kernel_dir`)."""
+    from ..caches import kernel_dir
+
+    return kernel_dir()
 
 
 @dataclass

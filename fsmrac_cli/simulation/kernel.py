@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import math
 
-from numba import njit
+from ..caches import njit
 
 RESYNC_SAMPLES = 4096
 
