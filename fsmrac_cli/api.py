@@ -259,7 +259,8 @@ def families() -> list[str]:
 def components(family: Optional[str] = None) -> dict[str, list[dict]]:
     """Every registered component, by family (``plant``, ``actuator``, ``command``,
     ``disturbance``, ``noise``, ``controller`` and the parts registries add): kind,
-    title, summary, whether it is the section's default, and its keys.
+    title, summary, whether it is the section's default, where it came from
+    (``origin``: ``fsmrac``, ``plug-in DIST VERSION`` or ``module NAME``) and its keys.
 
     >>> from fsmrac_cli import api
     >>> "fsmrac" in [c["kind"] for c in api.components("controller")["controller"]]
@@ -287,6 +288,7 @@ def components(family: Optional[str] = None) -> dict[str, list[dict]]:
             continue
         out[name] = [{"kind": spec.name, "title": spec.config_model.model_config.get("title") or spec.name,
                       "summary": spec.summary, "default": bool(default and default.get("kind") == spec.name),
+                      "origin": spec.origin,
                       "keys": component_keys(spec.config_model)}
                      for spec in sorted(registry, key=lambda s: s.name)]
     return out

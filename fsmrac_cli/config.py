@@ -25,6 +25,7 @@ from typing import Any, Literal, Optional
 import yaml
 from pydantic import BaseModel, Field, ValidationError, field_validator, model_validator
 
+from . import plugins
 from .controllers import CONTROLLERS
 from .errors import ConfigError, UnknownComponentError
 from .plant import ACTUATORS, PLANTS
@@ -796,3 +797,7 @@ def scenario_from_dict(data: dict, source: str = "<scenario>") -> Scenario:
     """Validate an in-memory mapping (tests, sweeps)."""
     return validate_scenario(data, Path(source))
 
+
+#: components of installed plug-ins (entry points ``fsmrac.components``), registered after every
+#: component of the package and before any scenario is validated, in every process (docs/plugins.md)
+PLUGINS = plugins.load()

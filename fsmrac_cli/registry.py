@@ -4,10 +4,15 @@ Each family (plant, actuator, command, disturbance, noise, controller) has one
 :class:`Registry`. A component is one config model plus one builder, added by
 one ``register`` call in the family's module. Names are looked up, never
 imported, so a YAML file cannot instantiate arbitrary code.
+
+Installed distributions add components with the same ``register`` calls through
+the entry-point group ``fsmrac.components`` (:mod:`fsmrac_cli.plugins`); every
+spec records where it came from (:attr:`ComponentSpec.origin`).
 """
 
 from __future__ import annotations
 
+import contextlib
 import difflib
 from dataclasses import dataclass
 from typing import Any, Callable, Generic, Iterator, TypeVar
@@ -31,12 +36,41 @@ class ComponentSpec(Generic[T]):
         Callable turning a validated config (and context) into the component.
     summary
         One line for listings and error messages.
+    origin
+        Where it came from: :data:`PACKAGE`, ``"plug-in DIST VERSION"`` (an entry point of an
+        installed distribution) or ``"module NAME"`` (registered by code outside both).
     """
 
     name: str
     config_model: type
     build: Callable[..., T]
     summary: str = ""
+    origin: str = ""
+
+
+#: origin of the package's own components
+PACKAGE = "fsmrac"
+
+#: origin of what is registered now (set while a plug-in loads)
+_ORIGINS: list[str] = []
+
+
+@contextlib.contextmanager
+def registering_as(origin: str):
+    """Components registered inside this block (except the package's own) come from ``origin``."""
+    _ORIGINS.append(origin)
+    try:
+        yield
+    finally:
+        _ORIGINS.pop()
+
+
+def origin_of(config_model: type) -> str:
+    """The origin of a component registered now, from its config model's module."""
+    module = getattr(config_model, "__module__", "") or ""
+    if module == "fsmrac_cli" or module.startswith("fsmrac_cli."):
+        return PACKAGE  # a package module imported while a plug-in loads is still the package
+    return _ORIGINS[-1] if _ORIGINS else f"module {module}"
 
 
 #: every registry by family, in creation order: what ``fsmrac list`` shows
@@ -53,8 +87,9 @@ class Registry(Generic[T]):
 
     def register(self, name: str, config_model: type, build: Callable[..., T], summary: str = "") -> None:
         if name in self._specs:
-            raise ValueError(f"{self.family} component {name!r} is already registered")
-        self._specs[name] = ComponentSpec(name, config_model, build, summary)
+            raise ValueError(f"{self.family} component {name!r} is already registered "
+                             f"(by {self._specs[name].origin})")
+        self._specs[name] = ComponentSpec(name, config_model, build, summary, origin_of(config_model))
 
     def unregister(self, name: str) -> None:
         del self._specs[name]
