@@ -208,9 +208,11 @@ def analysis_report(scenario: Scenario, directory: Path, open_loop_angle_rad: Op
                     open_loop_rate_rad_s: Optional[float] = None) -> dict:
     """What ``fsmrac analyze`` prints: the design, the open-loop wing rock, the MFC's transfer
     functions (with their Bode plots written to ``directory``: fig_2_5.png, fig_2_7.png), the
-    sampled and (for adaptive laws) linearised loop stability and the L1 delay margin."""
+    sampled and (for adaptive laws) linearised loop stability, the L1 delay margin and every
+    analysis a plug-in registered (``analyses``)."""
     from .analysis import frequency, stability
     from .analysis.l1_margin import l1_analysis
+    from .analysis.extra import run_analyses
     from .analysis.open_loop import open_loop_analysis
     from .simulation import design_law
 
@@ -231,6 +233,9 @@ def analysis_report(scenario: Scenario, directory: Path, open_loop_angle_rad: Op
     l1 = l1_analysis(scenario)
     if l1 is not None:
         report["l1_delay_margin"] = l1
+    analyses = run_analyses(scenario)  # registered by plug-ins (analysis/extra.py)
+    if analyses:
+        report["analyses"] = analyses
     return report
 
 

@@ -7,6 +7,7 @@ from typing import Annotated, Optional
 
 import typer
 
+from ..registry import PACKAGE
 from .common import JsonFlag, fail, app
 
 
@@ -15,7 +16,8 @@ def list_components(
     family: Annotated[Optional[str], typer.Argument(metavar="FAMILY", help="A component family: plant, actuator, command, disturbance, noise, controller, or one a registry adds (default: all).")] = None,
     json_: JsonFlag = False,
 ) -> None:
-    """Every registered component with its keys, types, defaults, units and summary."""
+    """Every registered component with its keys, types, defaults, units and summary; components of
+    plug-ins are marked with their distribution, and the plug-ins are listed last."""
     from ..api import components
     from ..errors import ConfigError
 
@@ -30,7 +32,8 @@ def list_components(
         typer.echo(f"{name}:")
         for spec in specs:
             title = f"{spec['title']}: " if spec["title"] != spec["kind"] else ""
-            typer.echo(f"  {spec['kind']}{' (default)' if spec['default'] else ''} - {title}{spec['summary']}")
+            origin = f"  [{spec['origin']}]" if spec["origin"] != PACKAGE else ""
+            typer.echo(f"  {spec['kind']}{' (default)' if spec['default'] else ''} - {title}{spec['summary']}{origin}")
             rows = [[k["key"], k["type"], _default_text(k), k["units"], k["constraints"], k["description"]]
                     for k in spec["keys"]]
             if not rows:
@@ -40,6 +43,22 @@ def list_components(
             for row in rows:
                 cells = [cell.ljust(width) for cell, width in zip(row, widths)] + [row[5]]
                 typer.echo(("      " + "  ".join(cells)).rstrip())
+    _plugin_lines()
+
+
+def _plugin_lines() -> None:
+    """The installed plug-ins: what each registered, or why it failed."""
+    from ..plugins import GROUP, load
+
+    loaded = load()
+    if not loaded:
+        return
+    typer.echo(f"plug-ins (entry points {GROUP}):")
+    for plugin in loaded:
+        what = (f"failed: {plugin.error}" if plugin.error else
+                ", ".join(f"{family.replace(' ', '_')} {kind}" for family, kind in sorted(plugin.components))
+                or "registered nothing")
+        typer.echo(f"  {plugin.name} ({plugin.value}) from {plugin.distribution} {plugin.version}: {what}")
 
 
 def _default_text(key: dict) -> str:
