@@ -10,7 +10,7 @@ adds plants, actuators, commands, disturbances, noise models, basis parts,
 update rules, nominal laws, controllers and analyses with the same
 ``register`` calls the package makes (docs/plugins.md). :func:`load` runs once
 per process, after every component of the package is registered, before any
-scenario is validated (``fsmrac_cli.config`` calls it): worker processes of a
+scenario is validated (``fsmrac_cli.components`` calls it): worker processes of a
 sweep load the same plug-ins. A plug-in that fails (import error, an exception,
 a name already taken) is reported by name with its error; whatever it had
 registered is removed again, and the others and the command go on.
