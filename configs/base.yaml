@@ -4,7 +4,7 @@ name: base
 duration: 50.0          # s
 plant_step: 1.0e-4      # s, fixed RK4 step of plant + actuator
 sample_time: 1.0e-4     # s, controller period, multiple of plant_step
-plant: {kind: delta_wing_roll, wing_rock: [0.1414, 0.5504, -0.0624, 0.0095, 0.0215]}
+plant: {kind: delta_wing_roll, preset: thesis}  # wing_rock (2.4): [0.1414, 0.5504, -0.0624, 0.0095, 0.0215]
 actuator: {kind: second_order, omega: 50.0, zeta: 0.7}
 command: {kind: step_sequence, amplitude_deg: 5.0, period: 50.0}
 disturbance: {kind: filtered_gust, seed: 1, corner: 1.0, peak_deg: 15.0}

@@ -17,7 +17,7 @@ plant_step: 1.0e-3
 sample_time: 1.0e-2
 plant:
   kind: delta_wing_roll
-  wing_rock: {terms: ["1", phi, p, "|phi|p", "|p|p", "phi^3"], weights: [0.8, 0.2314, 0.6918, -0.6245, 0.0095, 0.0214]}
+  preset: chowdhary_johnson   # wing_rock: {terms: ["1", phi, p, "|phi|p", "|p|p", "phi^3"], weights: [0.8, 0.2314, 0.6918, -0.6245, 0.0095, 0.0214]}
   initial_roll_angle_deg: 68.75493541569878   # 1.2 rad
   initial_roll_rate_deg: 57.29577951308232    # 1 rad/s
 actuator: {kind: second_order, omega: 200.0, zeta: 0.7}

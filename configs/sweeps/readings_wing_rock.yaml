@@ -1,8 +1,8 @@
 # The wing-rock reading with the cubic term on phi (LITERATURE.md §1; the thesis's (2.4)
 # prints it on p): the challenging case of readings_challenge.yaml (low-pass gust), step
 # and sine, both update laws, 32 seeds. MRAC keeps the thesis's basis (3.11).
-# `plant: null` first: the base names `wing_rock`, which a preset may not be combined with,
-# so the grid's plant section replaces the base's whole instead of merging into it.
+# `plant: null` first: the grid's plant section replaces the base's whole (the base names
+# preset: thesis; a merge would replace that preset too).
 base: ../challenge.yaml
 grid:
   plant:

@@ -10,7 +10,7 @@ from typing import Annotated, List, Optional
 
 import typer
 
-from .common import JsonFlag, NoProgress, SetOption, fail, read_scenario, print_table, number_text, app, plural
+from .common import JsonFlag, NoProgress, SetOption, UnsetOption, with_unset, fail, read_scenario, print_table, number_text, app, plural
 from .progress import CountProgress
 
 
@@ -51,12 +51,14 @@ def analyze(
     file: Annotated[Path, typer.Argument(metavar="FILE", help="Scenario YAML file.")],
     run_file: Annotated[Optional[Path], typer.Option("--run", metavar="FILE", help="FS-MRAC run (.h5) for the Lyapunov bounds (4.32), (4.33).")] = None,
     set_: SetOption = None,
+    unset: UnsetOption = None,
     out: Annotated[Optional[Path], typer.Option("--out", metavar="DIR", help="Directory for the Bode plots (default results/analysis/<name>).")] = None,
     json_: JsonFlag = False,
     open_loop_angle_deg: Annotated[Optional[float], typer.Option("--open-loop-angle-deg", help="Initial roll angle (deg) of the open-loop analysis (default: the plant's, or 0.1 rad if it starts at rest at the origin).")] = None,
     open_loop_rate_deg_s: Annotated[Optional[float], typer.Option("--open-loop-rate-deg-s", help="Initial roll rate (deg/s) of the open-loop analysis.")] = None,
 ) -> None:
     """Design, open-loop wing rock, MFC transfer functions and Bode plots, sampled and linearised loop stability, Lyapunov bounds."""
+    set_ = with_unset(set_, unset)
     from ..api import analysis_report, lyapunov_bounds
     from ..errors import OutputError
     from ..storage import check_writable, read_result
@@ -149,6 +151,7 @@ def _sweep_margins(file, set_, workers, rms_factor, only, out, json_, no_progres
 def margins(
     files: Annotated[List[Path], typer.Argument(metavar="FILE...", help="Scenario YAML files (their laws are studied), or one sweep file.")],
     set_: SetOption = None,
+    unset: UnsetOption = None,
     workers: Annotated[Optional[int], typer.Option("--workers", min=1, help="Worker processes (default: all cores).")] = None,
     rms_factor: Annotated[float, typer.Option("--rms-factor", min=1.0, help="A run is acceptable while its RMS error is at most this times the nominal run's.")] = 2.0,
     only: Annotated[Optional[List[str]], typer.Option("--only", help="Measure only this margin (repeatable): delay_measurement, delay_command, effectiveness_down, effectiveness_up, actuator_omega, sample_time, limit_deg.")] = None,
@@ -161,6 +164,7 @@ def margins(
 
     FILE may be a sweep file (base: + grid:): then the margins of every grid point,
     a table, DIR/margins.json and DIR/<margin>.png against the first numeric axis."""
+    set_ = with_unset(set_, unset)
     from ..analysis.margins import markdown_tables, measure_margins
     from ..storage import atomic_path
 
@@ -201,11 +205,13 @@ def margins(
 def rejection(
     file: Annotated[Path, typer.Argument(metavar="FILE", help="Scenario YAML file (its controller is studied).")],
     set_: SetOption = None,
+    unset: UnsetOption = None,
     out: Annotated[Optional[Path], typer.Option("--out", metavar="DIR", help="Directory (default results/rejection/<name>).")] = None,
     workers: Annotated[Optional[int], typer.Option("--workers", min=1, metavar="N", help="Worker processes (default: all cores).")] = None,
     no_progress: NoProgress = False,
 ) -> None:
     """Empirical disturbance rejection (section 4.5, Figure 4.11) against the MFC's analytic magnitude."""
+    set_ = with_unset(set_, unset)
     from ..analysis.rejection import AMPLITUDES, FREQUENCIES, plot_rejection, run_rejection, write_table
     from ..errors import ConfigError, OutputError
 

@@ -47,7 +47,19 @@ def _main(
     """Fourier-series MRAC experiment tool: scenarios, simulation, traces, plots."""
 
 
-SetOption = Annotated[Optional[List[str]], typer.Option("--set", metavar="KEY=VALUE", help="Override a scenario key: KEY=VALUE (YAML value), repeatable.")]
+SetOption = Annotated[Optional[List[str]], typer.Option("--set", metavar="KEY=VALUE", help="Override a scenario key: KEY=VALUE (YAML value; KEY=null removes the key), repeatable.")]
+UnsetOption = Annotated[Optional[List[str]], typer.Option("--unset", metavar="KEY", help="Remove a scenario key before validation (its default applies), before every --set; repeatable.")]
+
+
+def with_unset(overrides: Optional[List[str]], unset: Optional[List[str]]) -> List[str]:
+    """``--unset`` keys (as ``KEY=null``, applied first) and then the ``--set`` texts."""
+    from ..config import unset_overrides
+    from ..errors import ConfigError
+
+    try:
+        return [*unset_overrides(unset), *(overrides or [])]
+    except ConfigError as exc:
+        fail(str(exc))
 NoProgress = Annotated[bool, typer.Option("--no-progress", help="Never show a progress bar.")]
 JsonFlag = Annotated[bool, typer.Option("--json", help="Print a JSON object instead of a table.")]
 

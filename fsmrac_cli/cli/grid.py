@@ -9,7 +9,7 @@ from typing import Annotated, List, Optional
 
 import typer
 
-from .common import JsonFlag, NoProgress, SetOption, fail, print_table, number_text, sweep_footprint_text, app, plural
+from .common import JsonFlag, NoProgress, SetOption, UnsetOption, with_unset, fail, print_table, number_text, sweep_footprint_text, app, plural
 from .progress import CountProgress
 
 
@@ -19,6 +19,7 @@ def sweep(
     grid: Annotated[Optional[List[str]], typer.Option("--grid", metavar="KEY=VALUES", help="Axis KEY=V1,V2,... or KEY=logspace(a,b,n); repeatable.")] = None,
     seeds: Annotated[Optional[str], typer.Option("--seeds", metavar="SEEDS", help="Replicate every point over gust/noise seeds: 0:32, [1,2] or a count.")] = None,
     set_: SetOption = None,
+    unset: UnsetOption = None,
     workers: Annotated[Optional[int], typer.Option("--workers", min=1, metavar="N", help="Local worker processes (default: all cores).")] = None,
     scheduler: Annotated[Optional[str], typer.Option("--scheduler", metavar="ADDRESS", help="Dask scheduler address tcp://HOST:PORT.")] = None,
     out: Annotated[Optional[Path], typer.Option("--out", metavar="DIR", help="Sweep directory (default results/sweeps/<name>).")] = None,
@@ -28,6 +29,7 @@ def sweep(
     no_progress: NoProgress = False,
 ) -> None:
     """Run a grid of scenarios (Cartesian product of axes x seeds) in parallel, resumably."""
+    set_ = with_unset(set_, unset)
     from ..errors import ConfigError, OutputError
     from ..sweep.run import run_sweep
     from ..sweep.spec import load_sweep

@@ -9,7 +9,7 @@ from typing import Annotated, List, Optional
 
 import typer
 
-from .common import JsonFlag, NoProgress, SetOption, fail, footprint_text, guarded, read_scenario, number_text, sweep_footprint_text, app, plural
+from .common import JsonFlag, NoProgress, SetOption, UnsetOption, with_unset, fail, footprint_text, guarded, read_scenario, number_text, sweep_footprint_text, app, plural
 from .progress import RunProgress
 
 
@@ -17,12 +17,14 @@ from .progress import RunProgress
 def run(
     file: Annotated[Path, typer.Argument(metavar="FILE", help="Scenario YAML file.")],
     set_: SetOption = None,
+    unset: UnsetOption = None,
     out: Annotated[Optional[Path], typer.Option("--out", metavar="DIR", help="Output directory (default output.dir).")] = None,
     json_: JsonFlag = False,
     no_plots: Annotated[bool, typer.Option("--no-plots", help="Do not write PNG plots.")] = False,
     no_progress: NoProgress = False,
 ) -> None:
     """Simulate one scenario; write HDF5 traces and plots; print the metrics."""
+    set_ = with_unset(set_, unset)
     from ..api import run_scenario
 
     scenario = read_scenario(file, set_)
@@ -68,8 +70,10 @@ def run(
 def validate(
     files: Annotated[List[Path], typer.Argument(metavar="FILE", help="Scenario or sweep YAML files.")],
     set_: SetOption = None,
+    unset: UnsetOption = None,
 ) -> None:
     """Check scenario and sweep files without running them (every check run, design, sweep make first)."""
+    set_ = with_unset(set_, unset)
     from ..config import load_scenario, read_yaml
     from ..errors import ConfigError
     from ..sweep.spec import is_sweep_file, load_sweep
@@ -94,9 +98,11 @@ def validate(
 def design(
     file: Annotated[Path, typer.Argument(metavar="FILE", help="Scenario YAML file.")],
     set_: SetOption = None,
+    unset: UnsetOption = None,
     json_: JsonFlag = False,
 ) -> None:
     """Print the controller design computed from the scenario (Kr, K, P, PB, ...)."""
+    set_ = with_unset(set_, unset)
     from ..api import design_summary
 
     scenario = read_scenario(file, set_)

@@ -19,7 +19,7 @@ from ..errors import MAX_SHOWN, short
 from ..running.preflight import build_law, footprint, preflight, size_text
 from .load import load_scenario, scenario_from_dict, validate_scenario
 from .model import Bound, Expectations, LimitsConfig, OutputConfig, ReferenceConfig, Scenario, SimulationConfig
-from .overrides import apply_overrides, apply_pairs, merge, parse_override, read_resolved
+from .overrides import apply_overrides, apply_pairs, merge, parse_override, read_resolved, unset_overrides
 from .reading import MAX_DEPTH, MAX_EXTENDS, MAX_FILE_BYTES, MAX_VALUES, decode, parse_yaml, read_text, read_yaml
 
 __all__ = [
@@ -27,5 +27,5 @@ __all__ = [
     "LimitsConfig", "OutputConfig", "ReferenceConfig", "Scenario", "SimulationConfig", "apply_overrides",
     "apply_pairs", "build_law", "decode", "footprint", "load_scenario", "merge", "parse_override", "parse_yaml",
     "preflight", "read_resolved", "read_text", "read_yaml", "scenario_from_dict", "short", "size_text",
-    "validate_scenario",
+    "unset_overrides", "validate_scenario",
 ]

@@ -48,7 +48,8 @@ def read_resolved(path: Path, _top: Optional[Path] = None, _chain: tuple = ()) -
 
 
 def parse_override(text: str) -> tuple[list[str], Any]:
-    """``"controller.gamma=0.5"`` -> (["controller", "gamma"], 0.5); the value is YAML."""
+    """``"controller.gamma=0.5"`` -> (["controller", "gamma"], 0.5); the value is YAML.
+    ``KEY=null`` (or ``KEY=``) gives ``None``: :func:`apply_pairs` removes the key."""
     key, sep, raw = text.partition("=")
     if not sep or not key.strip():
         raise ConfigError(f"--set {short(text)}: expected KEY=VALUE with a dotted key. Fix: e.g. --set controller.gamma=0.5")
@@ -70,11 +71,35 @@ def apply_overrides(data: dict, overrides: list[str], source: Path) -> dict:
     return apply_pairs(data, pairs, source)
 
 
+def unset_overrides(keys) -> list[str]:
+    """``--unset KEY`` as the ``--set KEY=null`` that removes it."""
+    for key in keys or []:
+        if "=" in key or not key.strip():
+            raise ConfigError(f"--unset {short(key)}: expected a dotted KEY without a value. "
+                              "Fix: e.g. --unset plant.wing_rock")
+    return [f"{key}=null" for key in keys or []]
+
+
+def _remove(data: dict, path: list[str]) -> None:
+    """Remove ``path`` (a missing key or section is nothing to remove)."""
+    node = data
+    for part in path[:-1]:
+        node = node.get(part) if isinstance(node, dict) else None
+        if not isinstance(node, dict):
+            return
+    node.pop(path[-1], None)
+
+
 def apply_pairs(data: dict, pairs: list, source: Path) -> dict:
     """Apply ``(key path, value, label)`` triples; a dict value for a section merges
-    into it unless its ``kind`` differs (then it replaces the section)."""
+    into it unless its ``kind`` differs (then it replaces the section); ``None`` (``KEY=null``)
+    removes the key before validation, so the field takes its default (a section: the
+    default section, e.g. ``plant: {kind: delta_wing_roll}``)."""
     data = copy.deepcopy(data)
     for path, value, text in pairs:
+        if value is None:
+            _remove(data, path)
+            continue
         node = data
         for i, part in enumerate(path[:-1]):
             child = node.get(part)

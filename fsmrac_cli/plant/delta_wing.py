@@ -210,7 +210,8 @@ class DeltaWingRollConfig(ComponentConfig):
     @model_validator(mode="after")
     def _one_source(self):
         if self.preset is not None and "wing_rock" in self.model_fields_set:
-            raise ValueError("plant: give either preset or wing_rock, not both; fix: remove one of them")
+            raise ValueError("plant: give either preset or wing_rock, not both; fix: remove one of them (on the "
+                             "command line: --unset plant.wing_rock or --set plant.preset=null)")
         return self
 
     @model_serializer(mode="wrap")

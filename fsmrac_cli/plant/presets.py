@@ -32,6 +32,10 @@ THESIS_TERMS = ("phi", "p", "|phi|p", "|p|p", "p^3")
 THESIS_WEIGHTS = (0.1414, 0.5504, -0.0624, 0.0095, 0.0215)
 
 PRESETS: dict[str, WingRockPreset] = {
+    "none": WingRockPreset(
+        THESIS_TERMS, (0.0,) * len(THESIS_TERMS), 1.0,
+        "no wing rock: Delta = 0 (the same as wing_rock: none)",
+    ),
     "thesis": WingRockPreset(
         THESIS_TERMS, THESIS_WEIGHTS, 1.0,
         "thesis (2.4) as printed",
