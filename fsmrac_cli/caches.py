@@ -170,15 +170,17 @@ _enable_caching.__wrapped_original__ = _ORIGINAL
 numba_dispatcher.Dispatcher.enable_caching = _enable_caching
 
 
-def numba_cache() -> Path:
-    """Where numba caches the package's functions (the fallback if one was taken)."""
+def numba_cache() -> tuple[str, bool]:
+    """Where numba caches the package's functions (the fallback if one was taken), and
+    whether it can write there."""
     if numba_config.CACHE_DIR:
-        return Path(numba_config.CACHE_DIR)
+        return numba_config.CACHE_DIR, writable(Path(numba_config.CACHE_DIR))
     if writable(PACKAGE / "__pycache__"):
-        return PACKAGE / "__pycache__"
+        return f"{PACKAGE}/**/__pycache__ (next to the sources)", True
     from numba.misc.appdirs import AppDirs
 
-    return Path(AppDirs(appname="numba", appauthor=False).user_cache_dir)
+    user = Path(AppDirs(appname="numba", appauthor=False).user_cache_dir)
+    return str(user), writable(user)
 
 
 def describe() -> list[dict]:
@@ -189,6 +191,6 @@ def describe() -> list[dict]:
     except OutputError:
         kernels = None
     out.append({"cache": "kernels", "path": str(kernels) if kernels else None, "writable": kernels is not None})
-    path = numba_cache()
-    out.append({"cache": "numba", "path": str(path), "writable": writable(path) and not _STATE["uncached"]})
+    path, can_write = numba_cache()
+    out.append({"cache": "numba", "path": path, "writable": can_write and not _STATE["uncached"]})
     return out

@@ -4,6 +4,7 @@ moved to a writable place; with no writable place at all, numba's functions run 
 
 from __future__ import annotations
 
+import json
 import os
 import shutil
 import stat
@@ -15,6 +16,7 @@ from pathlib import Path
 import h5py
 import pytest
 
+import fsmrac_cli
 from fsmrac_cli import caches
 
 from conftest import CONFIGS, ROOT
@@ -108,6 +110,37 @@ def test_a_read_only_install_without_a_writable_home_runs_with_its_caches_in_the
     with h5py.File(out / "challenge.h5") as f:
         assert f.attrs["status"] == "ok" and f["signals/time"].shape == (501,)
     assert not list(site.rglob("__pycache__")) and not list(home.iterdir())
+    info = subprocess.run([*prefix, sys.executable, "-c", code, str(site), "info", "--json"], env=env, cwd=str(temp),
+                          capture_output=True, text=True, timeout=600)
+    assert info.returncode == 0, info.stderr[-2000:]
+    caches_seen = {c["cache"]: (c["path"], c["writable"]) for c in json.loads(info.stdout)["caches"]}
+    assert caches_seen == {"kernels": (str(private / "kernels"), True), "numba": (str(private / "numba"), True)}
+    assert json.loads(info.stdout)["fsmrac"]["package"] == str(site / "fsmrac_cli")
+
+
+def test_info_says_what_a_bug_report_needs():
+    from importlib import metadata
+
+    from typer.testing import CliRunner
+
+    from fsmrac_cli.cli import app
+
+    result = CliRunner().invoke(app, ["info", "--json"])
+    assert result.exit_code == 0, result.output
+    data = json.loads(result.output)
+    assert data["fsmrac"]["version"] == fsmrac_cli.__version__
+    assert data["fsmrac"]["package"] == str(ROOT / "fsmrac_cli")
+    assert data["dependencies"]["numba"] == metadata.version("numba")
+    assert set(data["dependencies"]) >= {"numpy", "scipy", "control", "pyyaml", "typer", "rich", "h5py",
+                                         "matplotlib", "numba", "pydantic", "llvmlite"}
+    assert data["extras"]["dask"] == {"present": True, "packages": {"distributed": metadata.version("distributed")}}
+    assert data["cores"]["usable"] == len(os.sched_getaffinity(0)) and data["cores"]["machine"] == os.cpu_count()
+    kernels = next(c for c in data["caches"] if c["cache"] == "kernels")
+    assert kernels == {"cache": "kernels", "path": str(caches.kernel_dir()), "writable": True}
+    text = CliRunner().invoke(app, ["info"]).output.splitlines()
+    assert text[0] == f"fsmrac {fsmrac_cli.__version__} ({ROOT / 'fsmrac_cli'})"
+    assert f"cache kernels: {caches.kernel_dir()} (writable)" in text
+    assert f"extra [dask]: present (distributed {metadata.version('distributed')})" in text
 
 
 def test_with_no_writable_directory_numba_functions_run_uncached_with_a_warning(monkeypatch, capsys):

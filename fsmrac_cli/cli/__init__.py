@@ -7,7 +7,8 @@
 - :mod:`.grid` ``sweep``, ``batch``;
 - :mod:`.analyses` ``analyze``, ``margins``, ``rejection``, ``fourier``;
 - :mod:`.reports` ``reproduce``, ``study ...``;
-- :mod:`.components` ``list``, ``schema``.
+- :mod:`.components` ``list``, ``schema``;
+- :mod:`.info` ``info``.
 
 A new command goes into the module of its group (or a new one imported below) as a
 function decorated with ``@app.command()``; the order of the imports is the order of ``fsmrac --help``.
@@ -23,6 +24,7 @@ from . import grid  # noqa: F401
 from . import analyses  # noqa: F401
 from . import reports  # noqa: F401
 from . import components  # noqa: F401
+from . import info  # noqa: F401
 from .common import app
 
 __all__ = ["app", "main"]
