@@ -210,9 +210,11 @@ def analysis_report(scenario: Scenario, directory: Path, open_loop_angle_rad: Op
                     open_loop_rate_rad_s: Optional[float] = None) -> dict:
     """What ``fsmrac analyze`` prints: the design, the open-loop wing rock, the MFC's transfer
     functions (with their Bode plots written to ``directory``: fig_2_5.png, fig_2_7.png), the
-    sampled and (for adaptive laws) linearised loop stability and the L1 delay margin."""
+    sampled and (for adaptive laws) linearised loop stability, the L1 delay margin and every
+    analysis a plug-in registered (``analyses``)."""
     from .analysis import frequency, stability
     from .analysis.l1_margin import l1_analysis
+    from .analysis.extra import run_analyses
     from .analysis.open_loop import open_loop_analysis
     from .running import design_law
 
@@ -233,6 +235,9 @@ def analysis_report(scenario: Scenario, directory: Path, open_loop_angle_rad: Op
     l1 = l1_analysis(scenario)
     if l1 is not None:
         report["l1_delay_margin"] = l1
+    analyses = run_analyses(scenario)  # registered by plug-ins (analysis/extra.py)
+    if analyses:
+        report["analyses"] = analyses
     return report
 
 
@@ -319,7 +324,8 @@ def families() -> list[str]:
 def components(family: Optional[str] = None) -> dict[str, list[dict]]:
     """Every registered component, by family (``plant``, ``actuator``, ``command``,
     ``disturbance``, ``noise``, ``controller`` and the parts registries add): kind,
-    title, summary, whether it is the section's default, and its keys.
+    title, summary, whether it is the section's default, where it came from
+    (``origin``: ``fsmrac``, ``plug-in DIST VERSION`` or ``module NAME``) and its keys.
 
     >>> from fsmrac_cli import api
     >>> "fsmrac" in [c["kind"] for c in api.components("controller")["controller"]]
@@ -347,6 +353,7 @@ def components(family: Optional[str] = None) -> dict[str, list[dict]]:
             continue
         out[name] = [{"kind": spec.name, "title": spec.config_model.model_config.get("title") or spec.name,
                       "summary": spec.summary, "default": bool(default and default.get("kind") == spec.name),
+                      "origin": spec.origin,
                       "keys": component_keys(spec.config_model)}
                      for spec in sorted(registry, key=lambda s: s.name)]
     return out
