@@ -1,5 +1,5 @@
 """The Python API, and the library entry points the CLI calls (no science in
-cli.py, no printing here).
+fsmrac_cli/cli/, no printing here).
 
 For notebooks and scripts (``pip install 'fsmrac[xarray]'`` for the Datasets)::
 
@@ -32,13 +32,15 @@ def run_scenario(scenario: Scenario, out_dir: Optional[Path] = None, plots: Opti
                  progress: Optional[Callable[[float], None]] = None) -> RunOutput:
     """Simulate ``scenario`` and write ``<dir>/<name>.h5`` (+ PNGs). Diverged runs are
     written too, with ``status = diverged``, never as a normal result."""
-    from .simulation import simulate
+    from .plotting import plot_result
+    from .running import simulate
+    from .storage import write_result
 
     directory = Path(out_dir) if out_dir is not None else scenario.output_dir
     check_writable(directory)
     result = simulate(scenario, progress=progress)
-    path = result.save(directory / f"{scenario.name}.h5")
-    pngs = result.plot(directory, scenario.name) if (scenario.output.plots if plots is None else plots) else []
+    path = write_result(result, directory / f"{scenario.name}.h5")
+    pngs = plot_result(result, directory, scenario.name) if (scenario.output.plots if plots is None else plots) else []
     return RunOutput(result, path, pngs)
 
 
@@ -79,7 +81,7 @@ def to_dataset(run: dict):
     import numpy as np
     import xarray as xr
 
-    from .simulation.result import METRICS, SIGNALS
+    from .simulation.recorded import METRICS, SIGNALS
 
     signals = run.get("signals") or {}
     info = {**SIGNALS, **(run.get("signal_info") or {})}
@@ -116,7 +118,7 @@ def simulate(scenario, overrides=None, progress: Optional[Callable[[float], None
     """
     from . import __version__
     from .quantities import component_words
-    from .simulation import simulate as run
+    from .running import simulate as run
 
     if not isinstance(scenario, Scenario):
         scenario = load(scenario, overrides)
@@ -164,9 +166,29 @@ def sweep(path, grid: Optional[dict] = None, seeds=None, overrides=None, out=Non
         return cube.load()
 
 
+def footprint(scenario: Scenario) -> dict:
+    """What a run of ``scenario`` will hold in memory and write, estimated before it starts
+    (:func:`fsmrac_cli.config.footprint`: steps, rows, columns, memory_bytes, file_bytes, ...)."""
+    from .running.preflight import footprint as estimate
+
+    return estimate(scenario)
+
+
+def sweep_footprint(spec) -> tuple[float, float]:
+    """``(memory_bytes of the largest run, file_bytes of all runs)`` of a sweep, before it starts.
+    Each controller is designed once (the design is cached on what it depends on)."""
+    from .running.preflight import footprint as estimate
+
+    largest, written = 0.0, 0.0
+    for run in spec.runs:
+        f = estimate(run.scenario)
+        largest, written = max(largest, f["memory_bytes"]), written + f["file_bytes"]
+    return largest, written
+
+
 def design_summary(scenario: Scenario) -> dict:
     """Gains and matrices of the scenario's controller, computed from the config."""
-    from .simulation import prepare
+    from .running import prepare
 
     prepared = prepare(scenario)
     law = prepared.law
@@ -184,6 +206,49 @@ def design_summary(scenario: Scenario) -> dict:
 # ---------------------------------------------------------------------------
 # Discoverable components and the scenario schema (fsmrac list, fsmrac schema)
 # ---------------------------------------------------------------------------
+def analysis_report(scenario: Scenario, directory: Path, open_loop_angle_rad: Optional[float] = None,
+                    open_loop_rate_rad_s: Optional[float] = None) -> dict:
+    """What ``fsmrac analyze`` prints: the design, the open-loop wing rock, the MFC's transfer
+    functions (with their Bode plots written to ``directory``: fig_2_5.png, fig_2_7.png), the
+    sampled and (for adaptive laws) linearised loop stability, the L1 delay margin and every
+    analysis a plug-in registered (``analyses``)."""
+    from .analysis import frequency, stability
+    from .analysis.l1_margin import l1_analysis
+    from .analysis.extra import run_analyses
+    from .analysis.open_loop import open_loop_analysis
+    from .running import design_law
+
+    report = {"design": design_summary(scenario)}
+    report["open_loop"] = open_loop_analysis(scenario, open_loop_angle_rad, open_loop_rate_rad_s)
+    mfc = frequency.mfc_frequency_analysis(scenario)
+    report["mfc_frequency"] = mfc
+    d, n = mfc["disturbance_to_roll_angle"], mfc["noise_to_roll_angle"]
+    report["plots"] = [
+        str(frequency.bode_plot(mfc["_tf"]["disturbance"], directory / "fig_2_5.png",
+                                "disturbance to roll angle (2.38)", (d["peak_frequency_rad_s"], d["peak_magnitude_db"]))),
+        str(frequency.bode_plot(mfc["_tf"]["noise"], directory / "fig_2_7.png",
+                                "roll-rate noise to roll angle (2.46)", (n["peak_frequency_rad_s"], n["peak_magnitude_db"]))),
+    ]
+    report["mfc_sampled_loop"] = stability.mfc_sampled_analysis(scenario)
+    if design_law(scenario).adaptive:
+        report["adaptive_loop_linearised"] = stability.adaptive_loop_analysis(scenario)
+    l1 = l1_analysis(scenario)
+    if l1 is not None:
+        report["l1_delay_margin"] = l1
+    analyses = run_analyses(scenario)  # registered by plug-ins (analysis/extra.py)
+    if analyses:
+        report["analyses"] = analyses
+    return report
+
+
+def lyapunov_bounds(run: dict) -> dict:
+    """The Lyapunov bounds (4.32), (4.33) of an FS-MRAC run read by :func:`~fsmrac_cli.storage.read_result`
+    (KeyError or ValueError if the run does not carry what they need)."""
+    from .analysis.bounds import lyapunov_bounds as bounds
+
+    return bounds(run)
+
+
 def _type_text(annotation) -> str:
     """``Optional[tuple[float, float]]`` -> ``"[float, float] | null"``: a type as a user writes it in YAML."""
     import typing
@@ -259,7 +324,8 @@ def families() -> list[str]:
 def components(family: Optional[str] = None) -> dict[str, list[dict]]:
     """Every registered component, by family (``plant``, ``actuator``, ``command``,
     ``disturbance``, ``noise``, ``controller`` and the parts registries add): kind,
-    title, summary, whether it is the section's default, and its keys.
+    title, summary, whether it is the section's default, where it came from
+    (``origin``: ``fsmrac``, ``plug-in DIST VERSION`` or ``module NAME``) and its keys.
 
     >>> from fsmrac_cli import api
     >>> "fsmrac" in [c["kind"] for c in api.components("controller")["controller"]]
@@ -287,6 +353,7 @@ def components(family: Optional[str] = None) -> dict[str, list[dict]]:
             continue
         out[name] = [{"kind": spec.name, "title": spec.config_model.model_config.get("title") or spec.name,
                       "summary": spec.summary, "default": bool(default and default.get("kind") == spec.name),
+                      "origin": spec.origin,
                       "keys": component_keys(spec.config_model)}
                      for spec in sorted(registry, key=lambda s: s.name)]
     return out
