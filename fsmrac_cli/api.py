@@ -32,13 +32,15 @@ def run_scenario(scenario: Scenario, out_dir: Optional[Path] = None, plots: Opti
                  progress: Optional[Callable[[float], None]] = None) -> RunOutput:
     """Simulate ``scenario`` and write ``<dir>/<name>.h5`` (+ PNGs). Diverged runs are
     written too, with ``status = diverged``, never as a normal result."""
-    from .simulation import simulate
+    from .plotting import plot_result
+    from .running import simulate
+    from .storage import write_result
 
     directory = Path(out_dir) if out_dir is not None else scenario.output_dir
     check_writable(directory)
     result = simulate(scenario, progress=progress)
-    path = result.save(directory / f"{scenario.name}.h5")
-    pngs = result.plot(directory, scenario.name) if (scenario.output.plots if plots is None else plots) else []
+    path = write_result(result, directory / f"{scenario.name}.h5")
+    pngs = plot_result(result, directory, scenario.name) if (scenario.output.plots if plots is None else plots) else []
     return RunOutput(result, path, pngs)
 
 
@@ -79,7 +81,7 @@ def to_dataset(run: dict):
     import numpy as np
     import xarray as xr
 
-    from .simulation.result import METRICS, SIGNALS
+    from .simulation.recorded import METRICS, SIGNALS
 
     signals = run.get("signals") or {}
     info = {**SIGNALS, **(run.get("signal_info") or {})}
@@ -116,7 +118,7 @@ def simulate(scenario, overrides=None, progress: Optional[Callable[[float], None
     """
     from . import __version__
     from .quantities import component_words
-    from .simulation import simulate as run
+    from .running import simulate as run
 
     if not isinstance(scenario, Scenario):
         scenario = load(scenario, overrides)
@@ -186,7 +188,7 @@ def sweep_footprint(spec) -> tuple[float, float]:
 
 def design_summary(scenario: Scenario) -> dict:
     """Gains and matrices of the scenario's controller, computed from the config."""
-    from .simulation import prepare
+    from .running import prepare
 
     prepared = prepare(scenario)
     law = prepared.law
@@ -208,11 +210,13 @@ def analysis_report(scenario: Scenario, directory: Path, open_loop_angle_rad: Op
                     open_loop_rate_rad_s: Optional[float] = None) -> dict:
     """What ``fsmrac analyze`` prints: the design, the open-loop wing rock, the MFC's transfer
     functions (with their Bode plots written to ``directory``: fig_2_5.png, fig_2_7.png), the
-    sampled and (for adaptive laws) linearised loop stability and the L1 delay margin."""
+    sampled and (for adaptive laws) linearised loop stability, the L1 delay margin and every
+    analysis a plug-in registered (``analyses``)."""
     from .analysis import frequency, stability
     from .analysis.l1_margin import l1_analysis
+    from .analysis.extra import run_analyses
     from .analysis.open_loop import open_loop_analysis
-    from .simulation import design_law
+    from .running import design_law
 
     report = {"design": design_summary(scenario)}
     report["open_loop"] = open_loop_analysis(scenario, open_loop_angle_rad, open_loop_rate_rad_s)
@@ -231,6 +235,9 @@ def analysis_report(scenario: Scenario, directory: Path, open_loop_angle_rad: Op
     l1 = l1_analysis(scenario)
     if l1 is not None:
         report["l1_delay_margin"] = l1
+    analyses = run_analyses(scenario)  # registered by plug-ins (analysis/extra.py)
+    if analyses:
+        report["analyses"] = analyses
     return report
 
 
@@ -317,7 +324,8 @@ def families() -> list[str]:
 def components(family: Optional[str] = None) -> dict[str, list[dict]]:
     """Every registered component, by family (``plant``, ``actuator``, ``command``,
     ``disturbance``, ``noise``, ``controller`` and the parts registries add): kind,
-    title, summary, whether it is the section's default, and its keys.
+    title, summary, whether it is the section's default, where it came from
+    (``origin``: ``fsmrac``, ``plug-in DIST VERSION`` or ``module NAME``) and its keys.
 
     >>> from fsmrac_cli import api
     >>> "fsmrac" in [c["kind"] for c in api.components("controller")["controller"]]
@@ -345,6 +353,7 @@ def components(family: Optional[str] = None) -> dict[str, list[dict]]:
             continue
         out[name] = [{"kind": spec.name, "title": spec.config_model.model_config.get("title") or spec.name,
                       "summary": spec.summary, "default": bool(default and default.get("kind") == spec.name),
+                      "origin": spec.origin,
                       "keys": component_keys(spec.config_model)}
                      for spec in sorted(registry, key=lambda s: s.name)]
     return out

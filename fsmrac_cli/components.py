@@ -1,13 +1,15 @@
 """The component sections of a scenario: each field (``plant:``, ``controller:``, ...) with the
 registry that knows its kinds and the section it has when a file leaves it out.
 
-A new family of components is one registry in its package and one line here.
+A new family of components is one registry in its package and one line here. Importing this
+module also loads the plug-ins (:mod:`fsmrac_cli.plugins`).
 """
 
 from __future__ import annotations
 
 from typing import Optional
 
+from . import plugins
 from .controllers import CONTROLLERS
 from .plant import ACTUATORS, PLANTS
 from .registry import Registry
@@ -22,3 +24,7 @@ COMPONENTS: dict[str, tuple[Registry, Optional[dict]]] = {
     "noise": (NOISES, {"kind": "none"}),
     "controller": (CONTROLLERS, None),
 }
+
+#: components of installed plug-ins (entry points ``fsmrac.components``), registered after every
+#: component of the package and before any scenario is validated, in every process (docs/plugins.md)
+PLUGINS = plugins.load()

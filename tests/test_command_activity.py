@@ -6,7 +6,7 @@ import math
 import numpy as np
 import pytest
 
-from fsmrac_cli.simulation import simulate
+from fsmrac_cli.running import simulate
 from fsmrac_cli.simulation.metrics import METRICS, SUMMARY_METRICS
 from fsmrac_cli.storage import read_result, write_result
 from fsmrac_cli.sweep.execute import read_row

@@ -1,7 +1,7 @@
 """The runs of the laws study, through the sweep machinery (:mod:`fsmrac_cli.sweep`).
 
 Every run is one HDF5 file ``<out>/runs/<key>.h5`` (``key``: the run's identity, scenario and
-code, :func:`fsmrac_cli.simulation.runner.run_identity`): a run already complete is read back,
+code, :func:`fsmrac_cli.running.runner.run_identity`): a run already complete is read back,
 not rerun, whichever phase asked for it first. Phases, each one process pool:
 
 1. tuning, in rounds: every law's grid on the tuning seeds (challenge case), plus the same
@@ -269,7 +269,7 @@ def l1_details(protocol: Protocol, entry_list: list[Entry], log: Log) -> list[di
     """Each L1 entry (file stem starting ``l1``) on the challenge case, evaluation seed 0, traced:
     RMS of its raw estimate σ̂ against RMS of what it estimates (Δ + δ_ex), and its command activity."""
     from ...config import apply_pairs, read_resolved, validate_scenario
-    from ...simulation import simulate
+    from ...running import simulate
 
     out = []
     for entry in entry_list:
@@ -300,7 +300,7 @@ def l1_details(protocol: Protocol, entry_list: list[Entry], log: Log) -> list[di
 def chowdhary(log: Log) -> list[dict]:
     """Concurrent learning on Chowdhary's set-up: |W − W*| at the end, plain MRAC against CL."""
     from ...config import load_scenario
-    from ...simulation import simulate
+    from ...running import simulate
     from .protocol import CONFIG_DIR
 
     path = CONFIG_DIR / "chowdhary_cl.yaml"
