@@ -206,3 +206,39 @@ def test_a_bad_protocol_exits_2_and_writes_nothing(tmp_path):
     assert result.exit_code == 2
     assert "constraints.max_command_gap_deg" in result.output and "Fix:" in result.output
     assert not out.exists()
+
+
+# ---------------------------------------------------------------------------
+# the quick study end to end, on three laws
+# ---------------------------------------------------------------------------
+def test_quick_study_end_to_end_and_cached(tmp_path):
+    from fsmrac_cli.studies.laws import study_laws
+
+    names = {p.stem for p in (CONFIGS / "laws").glob("*.yaml")}
+    keep = {"mrac", "fsmrac", "l1"}
+    text = PROTOCOL.read_text().replace("skip: [chowdhary_cl]", f"skip: [{', '.join(sorted(names - keep))}]")
+    text = text.replace("thesis: [mfc, mrac, fsmrac, mrac_hedging]", "thesis: [mrac, fsmrac]")
+    protocol = tmp_path / "protocol.yaml"
+    protocol.write_text(text)
+    out = tmp_path / "out"
+    logs = []
+    path = study_laws(out, workers=2, quick=True, log=logs.append, protocol_path=protocol)
+    report = path.read_text()
+    for heading in ("## What holds across the scenarios", "## Protocol", "## How the gains were chosen",
+                    "## Trade-offs", "## Scenario matrix: rankings", "### flight-realistic",
+                    "## L1 at the thesis's sample time", "**Quick run**"):
+        assert heading in report, heading
+    for figure in ("laws_tradeoff_delay.png", "laws_tradeoff_activity.png", "laws_scenarios.png"):
+        assert (out / figure).stat().st_size > 10_000, figure
+    # the thesis laws twice, the others once; the reference named in the paired column
+    assert "MRAC (thesis), thesis gains" in report and "MRAC (thesis), tuned" in report
+    assert "difference to **FS-MRAC (thesis, σ leakage), thesis gains**" in report
+    # flight-realistic: the limits engage (a saturated fraction above 0 in the last column)
+    flight = report[report.index("### flight-realistic"):].split("\n\n")[1].splitlines()[2:]
+    assert any(float(line.rstrip(" |").rsplit("|", 1)[1]) > 0 for line in flight)
+    # a rerun reads every run back
+    logs.clear()
+    study_laws(out, workers=2, quick=True, log=logs.append, protocol_path=protocol)
+    counted = [line for line in logs if "runs to do" in line]
+    assert counted and all(" 0 runs to do" in line for line in counted)
+    assert not any("delay margins at" in line for line in logs)  # the trade-off margins cached too

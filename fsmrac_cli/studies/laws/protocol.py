@@ -174,8 +174,10 @@ def load_protocol(path: Path = PROTOCOL, quick: bool = False, config_dir: Option
         where = ".".join(str(p) for p in first["loc"])
         raise ConfigError(f"{path}: {where}: {first['msg']} (got {first.get('input')!r}). "
                           "Fix: see the comments in the shipped protocol.yaml.") from exc
-    files = {p.stem: p for p in sorted(config_dir.glob("*.yaml")) if p.stem not in config.skip}
-    unknown = [name for name in [config.reference, *config.thesis, *config.laws] if name not in files]
+    every = {p.stem: p for p in sorted(config_dir.glob("*.yaml"))}
+    files = {name: p for name, p in every.items() if name not in config.skip}
+    unknown = [name for name in [config.reference, *config.thesis] if name not in files]
+    unknown += [name for name in config.laws if name not in every]  # a skipped law may keep its entry
     if unknown:
         raise ConfigError(f"{path}: law {unknown[0]!r} has no scenario file {config_dir / (unknown[0] + '.yaml')}. "
                           f"Fix: add it or remove the name (laws: {', '.join(files)}).")
