@@ -242,3 +242,27 @@ def test_quick_study_end_to_end_and_cached(tmp_path):
     counted = [line for line in logs if "runs to do" in line]
     assert counted and all(" 0 runs to do" in line for line in counted)
     assert not any("delay margins at" in line for line in logs)  # the trade-off margins cached too
+
+
+def test_a_change_to_the_study_code_keeps_the_run_identity(monkeypatch):
+    from pathlib import Path
+
+    from fsmrac_cli.simulation import engine
+
+    real = Path.read_bytes
+
+    def identity(changed: str) -> str:
+        def read(path):
+            data = real(path)
+            return data + b"# changed" if changed in path.parts else data
+
+        monkeypatch.setattr(engine, "_CODE_IDENTITY", [])
+        monkeypatch.setattr(Path, "read_bytes", read)
+        try:
+            return engine.code_identity()
+        finally:
+            monkeypatch.setattr(Path, "read_bytes", real)
+
+    base = identity("<nothing>")
+    assert identity("studies") == base  # report code: complete runs stay valid
+    assert identity("simulation") != base  # run code: every run again

@@ -506,12 +506,16 @@ def component_sources_hash(modules) -> str:
 
 
 _CODE_IDENTITY: list[str] = []
+#: package folders that compute no run (they plan runs and write reports): left out of the code
+#: identity, so a change to a study's report does not throw away its thousands of complete runs
+NOT_RUN_CODE = ("studies",)
 
 
 def code_identity() -> str:
-    """SHA-256 of the fsmrac version, numba's version, every source file of the package and
-    the module of every registered component (also those registered from outside): part of
-    a sweep run's identity, so a resumed sweep never mixes results of old and new code."""
+    """SHA-256 of the fsmrac version, numba's version, every source file of the package (but
+    :data:`NOT_RUN_CODE`) and the module of every registered component (also those registered
+    from outside): part of a sweep run's identity, so a resumed sweep never mixes results of
+    old and new code."""
     import numba
 
     from .. import __version__
@@ -521,6 +525,8 @@ def code_identity() -> str:
         digest = hashlib.sha256(f"{__version__}|{numba.__version__}".encode())
         package = Path(__file__).resolve().parents[1]
         for path in sorted(package.rglob("*.py")):
+            if path.relative_to(package).parts[0] in NOT_RUN_CODE:
+                continue
             digest.update(str(path.relative_to(package)).encode())
             digest.update(path.read_bytes())
         _CODE_IDENTITY.append(digest.hexdigest())

@@ -23,7 +23,7 @@ from typing import Callable, Optional
 
 from ...storage import check_writable
 from .protocol import PROTOCOL, Protocol, load_protocol
-from .runs import Runner, chowdhary, entries, evaluate, l1_details, reference_entry, tradeoffs, tune
+from .runs import Runner, chowdhary, entries, evaluate, l1_details, plan, reference_entry, tradeoffs, tune
 from .statistics import ranking
 
 FULL_OUT = Path("results/laws")
@@ -47,6 +47,9 @@ def study_laws(out: Optional[Path] = None, workers: Optional[int] = None, quick:
     protocol: Protocol = load_protocol(protocol_path, quick=quick)  # bad input: nothing written
     check_writable(out)
     runner = Runner(out, workers, log)
+    planned = plan(protocol)
+    log(f"study laws: {planned['total']} runs planned before any grid extension (tuning {planned['tuning']}, "
+        f"trade-off margins about {planned['margins']}, evaluation {planned['evaluation']})")
     tuning = tune(protocol, runner, out)
     curves = tradeoffs(protocol, tuning, out, workers, log)
     entry_list = entries(protocol, tuning)
@@ -58,7 +61,7 @@ def study_laws(out: Optional[Path] = None, workers: Optional[int] = None, quick:
     plot_matrix(rankings, labels, {s: t for s, (t, _) in protocol.scenarios.items()}, out)
     parts = {"labels": labels, "reference": reference, "rankings": rankings, "tuning": tuning, "curves": curves,
              "l1": l1_details(protocol, entry_list, log), "chowdhary": chowdhary(log),
-             "counts": {"ran": runner.ran, "done": runner.done}, "workers": workers or os.cpu_count() or 1,
+             "counts": {"ran": runner.ran, "done": runner.done}, "plan": planned, "workers": workers or os.cpu_count() or 1,
              "load_note": load_note}
     return write_report(out, protocol, parts, quick, time.perf_counter() - started)
 

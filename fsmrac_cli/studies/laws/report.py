@@ -34,11 +34,20 @@ def _seeds(seeds) -> str:
     return ", ".join(map(str, seeds))
 
 
+def _shown(path: Path) -> str:
+    from .protocol import ROOT
+
+    try:
+        return str(path.resolve().relative_to(ROOT))
+    except ValueError:
+        return str(path)
+
+
 def protocol_section(protocol: Protocol, runner_counts: dict) -> list[str]:
     c = protocol.constraints
     return [
         "## Protocol", "",
-        f"Every law of `configs/laws/` is tuned by one rule with one budget (`{protocol.source.relative_to(protocol.source.parents[3])}`; "
+        f"Every law of `configs/laws/` is tuned by one rule with one budget (`{_shown(protocol.source)}`; "
         "`fsmrac_cli/studies/laws/protocol.py`):", "",
         f"- **Tuning case**: the thesis challenge (wing rock, low-pass gust, roll-rate noise, 5° step) on the gust "
         f"and noise seeds {_seeds(protocol.tuning_seeds)}; **evaluation** on the seeds "
@@ -185,6 +194,17 @@ def summary_section(protocol: Protocol, rankings: dict, labels: dict, reference:
     lines.append("- Lowest median error per scenario: " + "; ".join(f"{s}: {t}" for s, t in top.items()) + ".")
     lines.append(f"- Entries with at least one diverged evaluation run somewhere: "
                  f"{', '.join(diverging) if diverging else 'none'}.")
+    for scenario, (text, changes) in protocol.scenarios.items():
+        if not any(k.startswith("actuator.") and "limit" in k for k in changes):
+            continue
+        hedged = [r for r in rankings[scenario] if "hedging" in r["entry"]]
+        if not hedged:
+            lines.append(f"- {text}: no hedging entry in this study; every entry's saturated fraction is in its table.")
+            continue
+        lines.append(f"- {text}: the limits are active on a median "
+                     + ", ".join(f"{_f(100 * r['summary'].saturated_median, 2)} % of the plant steps under "
+                                 f"{labels[r['entry']]}" for r in hedged)
+                     + ": hedging engages, it hedges a saturation there, not only the actuator's lag.")
     lines.append("")
     return lines
 
@@ -254,9 +274,13 @@ def write_report(out: Path, protocol: Protocol, parts: dict, quick: bool, second
         lines += ["**Quick run** (`--quick`): short runs, few seeds, thinned grids — a smoke test of the pipeline, "
                   "not results.", ""]
     if seconds is not None:
-        lines += [f"Cost of this generation: {parts['counts']['ran']} runs simulated, {parts['counts']['done']} "
-                  f"reused, {seconds / 60:.1f} min wall time on {parts['workers']} worker processes"
-                  + (f" ({parts['load_note']})" if parts.get("load_note") else "") + ".", ""]
+        p = parts["plan"]
+        lines += [f"Cost of this generation: {parts['counts']['ran']} runs simulated through the sweep machinery "
+                  f"(tuning and evaluation) and {parts['counts']['done']} reused, plus the trade-off margins' "
+                  f"bisection probes; {seconds / 60:.1f} min wall time on {parts['workers']} worker processes"
+                  + (f" ({parts['load_note']})" if parts.get("load_note") else "") + ". Planned before any grid "
+                  f"extension: {p['total']} runs (tuning {p['tuning']}, trade-off probes about {p['margins']}, "
+                  f"evaluation {p['evaluation']}).", ""]
     lines += summary_section(protocol, parts["rankings"], labels, reference, agreement)
     lines += ["![laws_scenarios](laws_scenarios.png)", ""]
     lines += protocol_section(protocol, parts["counts"])

@@ -90,6 +90,20 @@ class Runner:
         return [[{**rows[run.key], "seed": run.seed, "key": run.key} for run in spec.runs] for spec in specs]
 
 
+def plan(protocol: Protocol, probes_per_margin: int = 14) -> dict:
+    """The study's run count before any extension: tuning, trade-off probes (about
+    ``probes_per_margin`` per bisection), evaluation (a scenario without random inputs: one run)."""
+    tuned = [law for law in protocol.laws if law.axes]
+    tuning = sum(len(points(law.axes)) for law in tuned) * (len(protocol.tuning_seeds) + len(protocol.delay_seeds))
+    margins = sum(len(law.axes[0].values) for law in tuned) * probes_per_margin
+    n_entries = len(protocol.laws) + sum(law.thesis for law in protocol.laws)
+    seeded = [s for s, (_, changes) in protocol.scenarios.items()
+              if not (changes.get("noise") == {"kind": "none"} and changes.get("disturbance") == {"kind": "none"})]
+    evaluation = n_entries * (len(seeded) * len(protocol.evaluation_seeds) + (len(protocol.scenarios) - len(seeded)))
+    return {"tuning": tuning, "margins": margins, "evaluation": evaluation,
+            "total": tuning + margins + evaluation}
+
+
 # ---------------------------------------------------------------------------
 # 1. tuning
 # ---------------------------------------------------------------------------
