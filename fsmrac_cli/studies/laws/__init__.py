@@ -61,7 +61,7 @@ def study_laws(out: Optional[Path] = None, workers: Optional[int] = None, quick:
     plot_matrix(rankings, labels, {s: t for s, (t, _) in protocol.scenarios.items()}, out)
     parts = {"labels": labels, "reference": reference, "rankings": rankings, "tuning": tuning, "curves": curves,
              "l1": l1_details(protocol, entry_list, log), "chowdhary": chowdhary(log),
-             "counts": {"ran": runner.ran, "done": runner.done}, "plan": planned, "workers": workers or os.cpu_count() or 1,
+             "counts": {"ran": runner.ran, "done": runner.done, "failed": dict(runner.failed)}, "plan": planned, "workers": workers or os.cpu_count() or 1,
              "load_note": load_note}
     return write_report(out, protocol, parts, quick, time.perf_counter() - started)
 

@@ -281,6 +281,11 @@ def write_report(out: Path, protocol: Protocol, parts: dict, quick: bool, second
                   + (f" ({parts['load_note']})" if parts.get("load_note") else "") + ". Planned before any grid "
                   f"extension: {p['total']} runs (tuning {p['tuning']}, trade-off probes about {p['margins']}, "
                   f"evaluation {p['evaluation']}).", ""]
+    failed = parts["counts"].get("failed") or {}
+    if failed:
+        first = next(iter(failed.values()))
+        lines += [f"**{len(failed)} runs could not run** (an error, counted as failures of their law below, but a "
+                  f"fault of the study to fix): first message: `{first[:300]}`", ""]
     lines += summary_section(protocol, parts["rankings"], labels, reference, agreement)
     lines += ["![laws_scenarios](laws_scenarios.png)", ""]
     lines += protocol_section(protocol, parts["counts"])

@@ -65,6 +65,7 @@ class Runner:
         self.workers, self.log = workers, log
         self.done = 0
         self.ran = 0
+        self.failed: dict[str, str] = {}  # run key -> message of a run that raised
 
     def run(self, specs: list[SweepSpec], what: str) -> list[list[dict]]:
         from ...sweep.execute import execute, read_row
@@ -87,6 +88,10 @@ class Runner:
         self.ran += len(jobs)
         if jobs:
             rows.update(execute(jobs, str(specs[0].source.parent), workers=self.workers))
+        for key, row in rows.items():  # a run that could not run is the study's error, not the law's: said
+            if row["status"] == "failed" and key not in self.failed:
+                self.failed[key] = row["message"]
+                self.log(f"study laws, {what}: run {key} failed: {row['message'][:300]}")
         return [[{**rows[run.key], "seed": run.seed, "key": run.key} for run in spec.runs] for spec in specs]
 
 
@@ -266,7 +271,7 @@ def evaluate(protocol: Protocol, entry_list: list[Entry], runner: Runner, out: P
     specs, index = [], []
     for scenario, (_, changes) in protocol.scenarios.items():
         for entry in entry_list:
-            specs.append(_spec(f"{entry.name}-{scenario}", entry.law, protocol.evaluation_seeds,
+            specs.append(_spec(f"{entry.name.replace('@', '-')}-{scenario}", entry.law, protocol.evaluation_seeds,
                                {**entry.fixed(), **changes}, out, protocol))
             index.append((scenario, entry.name))
     rows = runner.run(specs, "evaluation")
