@@ -18,6 +18,7 @@ from pathlib import Path
 from typing import Callable, Optional
 
 from .config import Scenario
+from .running.limits import wall_time_guard
 from .storage import check_writable
 
 
@@ -31,12 +32,14 @@ class RunOutput:
 def run_scenario(scenario: Scenario, out_dir: Optional[Path] = None, plots: Optional[bool] = None,
                  progress: Optional[Callable[[float], None]] = None) -> RunOutput:
     """Simulate ``scenario`` and write ``<dir>/<name>.h5`` (+ PNGs). Diverged runs are
-    written too, with ``status = diverged``, never as a normal result."""
+    written too, with ``status = diverged``, never as a normal result; a run that takes
+    longer than ``limits.seconds`` raises :class:`~fsmrac_cli.running.limits.WallTimeExceeded`
+    and writes nothing."""
     from .simulation import simulate
 
     directory = Path(out_dir) if out_dir is not None else scenario.output_dir
     check_writable(directory)
-    result = simulate(scenario, progress=progress)
+    result = simulate(scenario, progress=wall_time_guard(scenario.limits.seconds, 1, progress, scenario.name))
     path = result.save(directory / f"{scenario.name}.h5")
     pngs = result.plot(directory, scenario.name) if (scenario.output.plots if plots is None else plots) else []
     return RunOutput(result, path, pngs)
@@ -122,7 +125,7 @@ def simulate(scenario, overrides=None, progress: Optional[Callable[[float], None
         scenario = load(scenario, overrides)
     elif overrides:
         raise ValueError("overrides apply to a scenario file; for a Scenario use scenario.model_copy(update=...)")
-    result = run(scenario, progress=progress)
+    result = run(scenario, progress=wall_time_guard(scenario.limits.seconds, 1, progress, scenario.name))
     return to_dataset({
         "signals": result.signals, "signal_info": getattr(result, "signal_info", None),
         "weights": result.weights, "weights_info": getattr(result, "weights_info", None),

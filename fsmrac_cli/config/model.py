@@ -47,11 +47,14 @@ class OutputConfig(Section):
 
 
 class LimitsConfig(Section):
-    """Resource guards checked before a run starts (README, Bad input). They bound
-    what a run may allocate, not what it computes: raise them with ``--set``."""
+    """Resource guards (README, Bad input): ``memory_mb`` and ``steps`` are checked before a run
+    starts and bound what it may allocate; ``seconds`` bounds its wall time while it runs (a run
+    that takes longer stops, nothing is written; a sweep records it as failed). Raise them with
+    ``--set``."""
 
-    memory_mb: float = Field(2048.0, gt=0, description="MiB a run may hold: traces kept plus tabulated signals")
+    memory_mb: float = Field(2048.0, gt=0, description="MiB a run may hold: traces, tabulated signals, delay lines")
     steps: int = Field(10**9, ge=1, description="plant steps of one run")
+    seconds: Optional[float] = Field(None, gt=0, description="s of wall time a run may take (absent: no limit)")
 
 
 class SimulationConfig(Section):
@@ -167,7 +170,7 @@ class Scenario(Section):
                 f"{fastest:.4g} rad/s) must lie in [1e-06, pi / sample_time = {nyquist:.4g}) rad/s for a sampled "
                 "reference model to mean something; fix: use e.g. omega 0.4, zeta 0.707"
             )
-        check_delays(self.delay, self.plant_step)
+        check_delays(self.delay, self.plant_step, self.duration)
         return self
 
     # -- derived quantities -------------------------------------------------

@@ -12,6 +12,7 @@ from ..components import COMPONENTS
 from ..controllers import CONTROLLERS, DesignContext
 from ..errors import MAX_SHOWN
 from ..plant import ACTUATORS
+from ..simulation.delay import delay_line_samples
 from ..simulation.result import SIGNALS
 
 
@@ -45,7 +46,8 @@ def footprint(scenario, law=None) -> dict:
     """What a run will hold and store, estimated before it starts.
 
     ``rows x columns`` float64 traces (kept in memory, then written), plus every
-    table a component draws before the run (three copies: draw, filter, scale).
+    table a component draws before the run (three copies: draw, filter, scale),
+    plus the ring buffers of the delay lines.
     """
     law = law if law is not None else build_law(scenario)
     steps = scenario.duration / scenario.plant_step
@@ -55,8 +57,11 @@ def footprint(scenario, law=None) -> dict:
     tables = {field: getattr(scenario, field).table_samples(scenario.duration) for field in COMPONENTS}
     table_bytes = 3 * 8 * sum(tables.values())
     trace_bytes = 8 * rows * columns
+    delays = delay_line_samples(scenario.delay, scenario.plant_step)
+    delay_bytes = 8 * sum(delays.values())
     return {"steps": steps, "rows": rows, "columns": columns, "trace_bytes": trace_bytes,
-            "table_bytes": table_bytes, "tables": tables, "memory_bytes": trace_bytes + table_bytes,
+            "table_bytes": table_bytes, "tables": tables, "delay_bytes": delay_bytes, "delays": delays,
+            "memory_bytes": trace_bytes + table_bytes + delay_bytes,
             "file_bytes": 8 * rows * (len(SIGNALS) + law.n_basis) if traces else 0}
 
 
@@ -98,7 +103,12 @@ def preflight(scenario, source: Path) -> list[str]:
     limit = scenario.limits.memory_mb * 2**20
     if estimate["memory_bytes"] > limit:
         table_field = max(estimate["tables"], key=estimate["tables"].get)
-        if estimate["table_bytes"] > estimate["trace_bytes"]:
+        if estimate["delay_bytes"] > max(estimate["table_bytes"], estimate["trace_bytes"]):
+            line = max(estimate["delays"], key=estimate["delays"].get)
+            fields = f"delay.{line}"
+            what = f"its {line} delay line of {estimate['delays'][line]:.3g} values"
+            fix = "shorten the delay, or raise plant_step"
+        elif estimate["table_bytes"] > estimate["trace_bytes"]:
             fields = ", ".join(f"{table_field}.{f}" for f in getattr(scenario, table_field).table_fields) or table_field
             what = f"its {table_field} table of {estimate['tables'][table_field]:.3g} samples"
             fix = f"coarsen or shorten it ({fields})"

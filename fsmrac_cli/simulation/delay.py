@@ -37,10 +37,26 @@ def delay_steps(seconds: float, plant_step: float) -> int:
     return int(round(seconds / plant_step))
 
 
-def check_delays(delay: DelayConfig, plant_step: float) -> None:
-    """Raise ValueError (with the fix) for a delay that is not a whole number of plant steps."""
+#: ring buffers of each delay line: the roll rate and angle (measurement), the held command
+DELAY_LINES = {"measurement": 2, "command": 1}
+
+
+def delay_line_samples(delay: DelayConfig, plant_step: float) -> dict[str, float]:
+    """float64 values each delay line holds (``buffers x d``), for the memory guard; float
+    arithmetic, so a huge delay cannot overflow here."""
+    return {name: buffers * round(getattr(delay, name) / plant_step) for name, buffers in DELAY_LINES.items()}
+
+
+def check_delays(delay: DelayConfig, plant_step: float, duration: float = float("inf")) -> None:
+    """Raise ValueError (with the fix) for a delay longer than the run (``duration``, s: the
+    delayed signal would never arrive) or not a whole number of plant steps."""
     for name in ("measurement", "command"):
         seconds = getattr(delay, name)
+        if seconds > duration:
+            raise ValueError(
+                f"delay.{name}: {seconds:g} s is longer than the run ({duration:g} s): the delayed signal would "
+                f"never arrive; fix: use a delay of at most duration, e.g. {min(0.05, duration):g}"
+            )
         ratio = seconds / plant_step
         if abs(ratio - round(ratio)) > 1e-9 * max(ratio, 1.0):
             low, high = int(ratio) * plant_step, (int(ratio) + 1) * plant_step

@@ -25,6 +25,8 @@ from concurrent.futures.process import BrokenProcessPool
 from pathlib import Path
 from typing import Callable, Optional
 
+from ..running.limits import WallTimeExceeded, wall_time_guard
+from .cancel import RunCancelled, cancellation_check
 from ..simulation.metrics import SUMMARY_METRICS as METRICS
 
 
@@ -122,15 +124,23 @@ def run_task(task: list, source: str, on_done: Optional[Callable[[str, dict], No
     groups: dict[str, list] = {}
     for item in ready:
         groups.setdefault(runner.batch_key(item[2]), []).append(item)
+    cancelled = cancellation_check()  # a Dask task whose client is gone stops (sweep/cancel.py)
     for members in groups.values():
         begun = time.perf_counter()
+        limit = members[0][2].prepared.scenario.limits.seconds
         try:
-            results = runner.simulate_batch([m[2].prepared for m in members], data=[m[2] for m in members])
+            if cancelled is not None:
+                cancelled(0.0)
+            results = runner.simulate_batch([m[2].prepared for m in members], data=[m[2] for m in members],
+                                            progress=wall_time_guard(limit, len(members), cancelled, "the batch"))
+        except (WallTimeExceeded, RunCancelled) as exc:  # every run of the batch: failed, with the reason
+            results = [exc] * len(members)
         except Exception:  # a batch problem must not hide which run has it: run them alone
             results = []
             for m in members:
                 try:
-                    results.append(runner.simulate_batch([m[2].prepared], data=[m[2]])[0])
+                    results.append(runner.simulate_batch([m[2].prepared], data=[m[2]],
+                                                         progress=wall_time_guard(limit, name="the run"))[0])
                 except Exception as exc:
                     results.append(exc)
         seconds = (time.perf_counter() - begun) / len(members)
