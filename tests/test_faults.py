@@ -244,3 +244,44 @@ def test_an_interrupted_sweep_loses_no_completed_run_and_a_rerun_completes(tmp_p
     assert f"{len(completed)} already complete" in out  # none of them was lost or redone
     assert debris(tmp_path) == []
     assert same_summary(tmp_path, reference_longer)
+
+
+# ---------------------------------------------------------------------------
+# a Dask client killed while its tasks run
+# ---------------------------------------------------------------------------
+def _executing(dask_worker) -> list[str]:
+    return sorted(str(task.key) for task in dask_worker.state.executing)
+
+
+def test_a_killed_dask_client_s_running_task_stops_and_writes_nothing(tmp_path):
+    distributed = pytest.importorskip("distributed")
+    out = tmp_path / "out"
+    with distributed.LocalCluster(n_workers=1, threads_per_worker=1, host="127.0.0.1", processes=True,
+                                  dashboard_address=None) as cluster, distributed.Client(cluster) as watcher:
+        # 2 tasks of 2 runs of 200 M plant steps each: minutes of work if nothing stops them
+        client = subprocess.Popen([str(FSMRAC), "sweep", str(CONFIGS / "challenge.yaml"), "--grid", AXIS[0],
+                                   "--set", "duration=20000", "--set", "output.decimate=1000000",
+                                   "--scheduler", cluster.scheduler_address, "--out", str(out), "--no-plots",
+                                   "--no-progress"], cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                                  text=True)
+        try:
+            running: list[str] = []
+            for _ in range(3000):  # until the worker runs one of the sweep's tasks (bounded: 300 s)
+                running = [k for keys in watcher.run(_executing).values() for k in keys if k.startswith("fsmrac-")]
+                if running or client.poll() is not None:
+                    break
+                time.sleep(0.1)
+            assert running, client.communicate(timeout=60)[1][-2000:]
+            time.sleep(1.0)  # well inside its first batch
+            client.kill()
+            client.communicate(timeout=60)
+            for _ in range(1200):  # until the worker is idle again (bounded: 120 s)
+                if not any(watcher.run(_executing).values()):
+                    break
+                time.sleep(0.1)
+            assert not any(watcher.run(_executing).values())
+        finally:
+            if client.poll() is None:
+                client.kill()
+    assert list((out / "runs").glob("*.h5")) == []  # the batch stopped: nobody waits for its files
+    assert debris(out) == []
