@@ -338,6 +338,8 @@ def components(family: Optional[str] = None) -> dict[str, list[dict]]:
     """
     from .errors import ConfigError
 
+    from .errors import short
+
     known = _families()
     if family is not None:
         family = family.replace(" ", "_").replace("-", "_")
@@ -346,7 +348,7 @@ def components(family: Optional[str] = None) -> dict[str, list[dict]]:
 
         close = difflib.get_close_matches(family, list(known), n=1)
         hint = f"did you mean {close[0]!r}? " if close else ""
-        raise ConfigError(f"fsmrac list {family}: no such component family; {hint}"
+        raise ConfigError(f"fsmrac list {short(family)[1:-1]}: no such component family; {hint}"
                           f"Fix: use one of {', '.join(known)}.")
     out = {}
     for name, (registry, default) in known.items():

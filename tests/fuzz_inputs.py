@@ -330,7 +330,7 @@ def set_cases() -> list[Case]:
     texts = {
         "=1": "", "nokey": "", ".=1": "", "a..b=1": "", "controller..gamma=1": "controller",
         "duration.x=1": "duration", "controller=[1]": "controller", "controller=fsmrac": "controller",
-        "name=": "name", "controller.gamma={a: [": "controller.gamma", "reference=5": "reference",
+        "name=''": "name", "controller.gamma={a: [": "controller.gamma", "reference=5": "reference",
         "controller.kind=nope": "controller.kind", "output.dir=\0": "output.dir",
         "duration=" + _nested(1000): "duration", "controller.gamma=" + "9" * 5000: "controller.gamma",
         "description=" + "[" * 200: "description", "controller.gamma=!!python/name:os.system": "controller.gamma",
@@ -406,10 +406,103 @@ def command_cases() -> list[Case]:
     return out
 
 
+def more_command_cases() -> list[Case]:
+    """Bad arguments and files of margins, study, compare, list, schema and sweep files (issue 20)."""
+    base = _dump(BASE)
+    sweep_file = b"base: base.yaml\ngrid: {duration: [0.2]}\n"
+    out = [
+        Case("margins --only unknown", "margins", {"bad.yaml": base}, field="--only 'nope'", main="",
+             argv=["margins", "{dir}/bad.yaml", "--only", "nope", "--workers", "1"]),
+        Case("margins --rms-factor nan", "margins", {"bad.yaml": base}, field="--rms-factor", main="",
+             argv=["margins", "{dir}/bad.yaml", "--rms-factor", "nan", "--workers", "1"]),
+        Case("margins --rms-factor inf", "margins", {"bad.yaml": base}, field="--rms-factor", main="",
+             argv=["margins", "{dir}/bad.yaml", "--rms-factor", "inf", "--workers", "1"]),
+        Case("margins --rms-factor 0.5", "margins", {"bad.yaml": base}, field="--rms-factor", main="",
+             argv=["margins", "{dir}/bad.yaml", "--rms-factor", "0.5", "--workers", "1"]),
+        Case("margins --workers 0", "margins", {"bad.yaml": base}, field="--workers", main="",
+             argv=["margins", "{dir}/bad.yaml", "--workers", "0"]),
+        Case("margins a bad value", "margins", {"bad.yaml": base}, field="duration",
+             argv=["margins", "{dir}/bad.yaml", "--set", "duration=.nan", "--workers", "1"]),
+        Case("margins --markdown below a file", "margins", {"bad.yaml": base, "f": b"x"}, field="--markdown",
+             main="f", argv=["margins", "{dir}/bad.yaml", "--markdown", "{dir}/f/x.md", "--workers", "1"]),
+        Case("margins sweep file with a NaN axis", "margins", {"base.yaml": base, "bad.yaml": b"base: base.yaml\n"
+                                                               b"grid: {duration: [.nan]}\n"}, field="duration",
+             argv=["margins", "{dir}/bad.yaml", "--workers", "1"]),
+        Case("margins sweep file --only unknown", "margins", {"base.yaml": base, "bad.yaml": sweep_file},
+             field="--only 'nope'", main="", argv=["margins", "{dir}/bad.yaml", "--only", "nope", "--out",
+                                                   "{dir}/out", "--workers", "1"]),
+        Case("margins sweep --out below a file", "margins", {"base.yaml": base, "f": b"x", "bad.yaml": sweep_file},
+             field="f/out", main="", argv=["margins", "{dir}/bad.yaml", "--out", "{dir}/f/out", "--workers", "1"]),
+        Case("study laws --out below a file", "study", {"f": b"x"}, field="f/out", main="",
+             argv=["study", "laws", "--quick", "--out", "{dir}/f/out", "--workers", "1"]),
+        Case("study laws --workers 0", "study", {}, field="--workers", main="",
+             argv=["study", "laws", "--quick", "--out", "{dir}/out", "--workers", "0"]),
+        Case("study unknown", "study", {}, field="nope", main="", argv=["study", "nope"]),
+        Case("compare a missing file", "compare", {}, field="missing.h5", main="missing.h5",
+             argv=["compare", "{dir}/missing.h5", "--out", "{dir}/out/c.png"]),
+        Case("compare a text file", "compare", {"run.h5": b"nope"}, field="run.h5", main="run.h5",
+             argv=["compare", "{dir}/run.h5", "--out", "{dir}/out/c.png"]),
+        Case("compare a truncated HDF5 file", "compare", {"run.h5": b"\x89HDF\r\n\x1a\n" + b"\0" * 100},
+             field="run.h5", main="run.h5", argv=["compare", "{dir}/run.h5", "--out", "{dir}/out/c.png"]),
+        Case("compare a directory", "compare", {"run.h5": ("dir",)}, field="run.h5", main="run.h5",
+             argv=["compare", "{dir}/run.h5", "--out", "{dir}/out/c.png"]),
+        Case("compare no file", "compare", {}, field="FILE", main="", argv=["compare", "--out", "{dir}/out/c.png"]),
+        Case("list an unknown family", "list", {}, field="nope", main="", argv=["list", "nope"]),
+        Case("list a 5000-character family", "list", {}, field="fsmrac list", main="", argv=["list", "x" * 5000]),
+        Case("list two families", "list", {}, field="fsmrac list", main="", argv=["list", "plant", "noise"]),
+        Case("list --json=3", "list", {}, field="--json", main="", argv=["list", "--json=3"]),
+        Case("schema with an argument", "schema", {}, field="fsmrac schema", main="", argv=["schema", "extra"]),
+        Case("schema with an option", "schema", {}, field="--out", main="", argv=["schema", "--out", "{dir}/x"]),
+        Case("sweep file whose base is missing", "sweep", {"bad.yaml": b"base: none.yaml\ngrid: {duration: [0.2]}\n"},
+             field="none.yaml", main="none.yaml", argv=["sweep", "{dir}/bad.yaml", "--out", "{dir}/out"]),
+        Case("sweep file whose base is a directory", "sweep", {"d/x": b"", "bad.yaml": b"base: d\n"
+                                                              b"grid: {duration: [0.2]}\n"},
+             field="d", main="d", argv=["sweep", "{dir}/bad.yaml", "--out", "{dir}/out"]),
+        Case("sweep file whose base is itself", "sweep", {"bad.yaml": b"base: bad.yaml\ngrid: {duration: [0.2]}\n"},
+             field="grid", argv=["sweep", "{dir}/bad.yaml", "--out", "{dir}/out"]),
+        Case("sweep file with an empty axis", "sweep", {"base.yaml": base, "bad.yaml": b"base: base.yaml\n"
+                                                        b"grid: {duration: []}\n"},
+             field="grid.duration", argv=["sweep", "{dir}/bad.yaml", "--out", "{dir}/out"]),
+        Case("sweep file with seeds 5:2", "sweep", {"base.yaml": base, "bad.yaml": sweep_file + b"seeds: '5:2'\n"},
+             field="seeds", argv=["sweep", "{dir}/bad.yaml", "--out", "{dir}/out"]),
+        Case("sweep file with max_runs -1", "sweep", {"base.yaml": base, "bad.yaml": sweep_file + b"max_runs: -1\n"},
+             field="max_runs", argv=["sweep", "{dir}/bad.yaml", "--out", "{dir}/out"]),
+        Case("sweep file with max_runs true", "sweep", {"base.yaml": base, "bad.yaml": sweep_file + b"max_runs: true\n"},
+             field="max_runs", argv=["sweep", "{dir}/bad.yaml", "--out", "{dir}/out"]),
+        Case("sweep file with an unknown key", "sweep", {"base.yaml": base, "bad.yaml": sweep_file + b"gird: 1\n"},
+             field="gird", argv=["sweep", "{dir}/bad.yaml", "--out", "{dir}/out"]),
+        Case("sweep file with a NaN in set", "sweep", {"base.yaml": base, "bad.yaml": sweep_file
+                                                       + b"set: {controller.gamma: .nan}\n"},
+             field="controller.gamma", argv=["sweep", "{dir}/bad.yaml", "--out", "{dir}/out"]),
+        Case("sweep file with set a list", "sweep", {"base.yaml": base, "bad.yaml": sweep_file + b"set: [1]\n"},
+             field="set", argv=["sweep", "{dir}/bad.yaml", "--out", "{dir}/out"]),
+        Case("sweep file with a NUL in out", "sweep", {"base.yaml": base, "bad.yaml": sweep_file
+                                                       + b"out: \"a\\0b\"\n"},
+             field="out", argv=["sweep", "{dir}/bad.yaml"]),
+        Case("sweep --out below a file", "sweep", {"base.yaml": base, "f": b"x", "bad.yaml": sweep_file},
+             field="f/out", main="", argv=["sweep", "{dir}/bad.yaml", "--out", "{dir}/f/out"]),
+        Case("sweep file with a controller axis entry 5", "sweep", {"base.yaml": base, "bad.yaml": b"base: base.yaml\n"
+                                                                    b"grid: {controller: [{kind: fsmrac}, 5]}\n"},
+             field="controller", argv=["sweep", "{dir}/bad.yaml", "--out", "{dir}/out"]),
+        Case("sweep file with a delay longer than the run", "sweep",
+             {"base.yaml": base, "bad.yaml": b"base: base.yaml\ngrid: {delay.measurement: [0.0, 3.7e19]}\n"},
+             field="delay.measurement", argv=["sweep", "{dir}/bad.yaml", "--out", "{dir}/out"]),
+        Case("sweep --unset with a value", "sweep", {"base.yaml": base, "bad.yaml": sweep_file}, field="--unset",
+             main="", argv=["sweep", "{dir}/bad.yaml", "--unset", "a=b", "--out", "{dir}/out"]),
+        Case("a delay longer than the run", "value", {"bad.yaml": base}, sets=["delay.measurement=3.7e19"],
+             field="delay.measurement"),
+        Case("limits.seconds 0", "value", {"bad.yaml": base}, sets=["limits.seconds=0"], field="limits.seconds"),
+    ]
+    for case in out:
+        if case.argv is not None:
+            case.commands = ()
+    return out
+
+
 def all_cases(seed: int = SEED, count: Optional[int] = None) -> list[Case]:
     """Every case (a fixed, deterministic list), or a seeded sample of ``count`` of them
     that always keeps the structural, file, encoding and command cases."""
-    fixed = structure_cases() + encoding_cases() + file_cases() + set_cases() + command_cases()
+    fixed = structure_cases() + encoding_cases() + file_cases() + set_cases() + command_cases() + more_command_cases()
     values = numeric_cases()
     if count is not None and count < len(fixed) + len(values):
         values = random.Random(seed).sample(values, max(0, count - len(fixed)))

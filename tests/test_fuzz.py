@@ -41,7 +41,8 @@ def test_the_generator_is_deterministic_and_covers_every_class():
     assert [c.label for c in again] == [c.label for c in CASES]
     assert len(CASES) >= 250
     assert {c.cls for c in CASES} >= {"value", "set", "structure", "duplicate", "tag", "depth", "alias", "encoding",
-                                      "file", "extends", "resource", "sweep", "other"}
+                                      "file", "extends", "resource", "sweep", "other", "margins", "study", "compare",
+                                      "list", "schema"}
 
 
 def test_every_malformed_input_exits_2_with_a_message_and_writes_nothing(tmp_path):

@@ -244,6 +244,17 @@ class _Search:
         return out
 
 
+def check_only(scenarios, only: Optional[list[str]], where: str = "--only") -> None:
+    """Raise ConfigError if ``only`` names a margin none of ``scenarios`` supports."""
+    from ..errors import ConfigError, short
+
+    known = sorted({spec.name for scenario in scenarios for spec in margin_specs(scenario, 1.0)})
+    unknown = [name for name in only or [] if name not in known]
+    if unknown:
+        raise ConfigError(f"{where} {short(unknown[0])}: not a margin of these scenarios. Fix: use one of "
+                          f"{', '.join(known)}.")
+
+
 def measure_margins(scenario, workers: Optional[int] = None, rms_factor: float = RMS_FACTOR,
                     only: Optional[list[str]] = None, progress=None, pool: Optional[_Pool] = None) -> dict:
     """Run the bisections of every supported margin of ``scenario``; see the module text."""

@@ -110,8 +110,11 @@ def _sweep_margins(file, set_, workers, rms_factor, only, out, json_, no_progres
     from ..storage import atomic_path, check_writable
     from ..sweep.spec import load_sweep
 
+    from ..analysis.margins import check_only
+
     try:
         spec = load_sweep(file, None, None, set_, out)
+        check_only([run.scenario for run in spec.runs[:1]], only)
         check_writable(spec.out)
     except (ConfigError, OutputError) as exc:
         fail(str(exc))
@@ -165,13 +168,25 @@ def margins(
     FILE may be a sweep file (base: + grid:): then the margins of every grid point,
     a table, DIR/margins.json and DIR/<margin>.png against the first numeric axis."""
     set_ = with_unset(set_, unset)
-    from ..analysis.margins import markdown_tables, measure_margins
-    from ..storage import atomic_path
+    from ..analysis.margins import check_only, markdown_tables, measure_margins
+    from ..errors import ConfigError, OutputError
+    from ..storage import atomic_path, check_writable
 
+    if not math.isfinite(rms_factor):
+        fail(f"--rms-factor: must be a finite number >= 1, got {rms_factor}. Fix: e.g. --rms-factor 2")
+    if markdown is not None:
+        try:
+            check_writable(markdown.parent)
+        except OutputError as exc:
+            fail(f"--markdown {markdown}: {exc}")
     if len(files) == 1 and _is_sweep_file(files[0]):
         _sweep_margins(files[0], set_, workers, rms_factor, only, out, json_, no_progress)
         return
     scenarios = [read_scenario(file, set_) for file in files]
+    try:
+        check_only(scenarios, only)
+    except ConfigError as exc:
+        fail(str(exc))
     reports = []
     for scenario in scenarios:
         counter = CountProgress(f"margins of {scenario.name}: searches done", not no_progress and not json_)

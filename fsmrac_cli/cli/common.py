@@ -31,6 +31,20 @@ def _plain_argument_type(display_type):
 typer.core.TyperArgument.display_type = _plain_argument_type(typer.core.TyperArgument.display_type)
 
 
+def _usage_error(self, file=None) -> None:
+    """A command-line usage error (unknown option, a value out of an option's range, a missing
+    argument) as one line like every other bad input: ``error: ... Fix: ...`` (exit code 2)."""
+    path = self.ctx.command_path.split(" ", 1) if self.ctx is not None else ["fsmrac"]
+    command = " ".join(["fsmrac", *path[1:]])  # the program's name, however it was started
+    message = self.format_message().rstrip(".")
+    typer.echo(f"error: {command}: {message}. Fix: see '{command} --help'.", err=True)
+
+
+#: the click typer runs on (typer >= 0.16 vendors it as ``typer._click``)
+_CLICK = getattr(typer.core, "_click", None) or typer.core.click
+_CLICK.exceptions.UsageError.show = _usage_error
+
+
 def _version(value: bool) -> None:
     if value:
         from .. import __version__
