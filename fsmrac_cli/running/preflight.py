@@ -13,7 +13,7 @@ from ..controllers import CONTROLLERS, DesignContext
 from ..errors import MAX_SHOWN
 from ..plant import ACTUATORS
 from ..simulation.delay import delay_line_samples
-from ..simulation.result import SIGNALS
+from ..simulation.recorded import SIGNALS
 
 
 def build_law(scenario):
