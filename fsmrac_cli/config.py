@@ -52,6 +52,9 @@ class ReferenceConfig(Section):
 
     omega: float = Field(0.4, gt=0, description="rad/s, natural frequency", json_schema_extra={"symbol": "ω_r"})
     zeta: float = Field(0.707, gt=0, description="damping ratio", json_schema_extra={"units": "1", "symbol": "ζ_r"})
+    initial: Literal["rest", "plant"] = Field(
+        "rest", description="where the reference model starts: at rest, or at the plant's initial state "
+                            "(the published codes' choice)")
 
 
 class OutputConfig(Section):

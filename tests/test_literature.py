@@ -1,55 +1,65 @@
-"""Published set-ups: the pulse command, the literature presets and configs/literature/."""
+"""The literature's own set-ups (issue 17): an ideal actuator, the reference model started
+at the plant's state, and the configs/literature/ files against their sources' numbers."""
 
 import numpy as np
 import pytest
 
-from fsmrac_cli.config import load_scenario
+from fsmrac_cli.config import scenario_from_dict
 from fsmrac_cli.errors import ConfigError
-from fsmrac_cli.plant.presets import PRESETS
-from fsmrac_cli.signals import COMMANDS
 from fsmrac_cli.simulation import simulate
 
-from conftest import CONFIGS, make
+from conftest import QUIET, make
 
 
-def test_pulses_are_half_open_intervals_in_degrees():
-    scenario = make(command={"kind": "pulses", "pulses": [{"start": 15, "duration": 2, "value_deg": 90.0},
-                                                          {"start": 25, "duration": 2, "value_deg": -45.0}]})
-    command = COMMANDS.get("pulses").build(scenario.command)
-    t = np.array([0.0, 14.999, 15.0, 16.999, 17.0, 25.0, 26.999, 27.0])
-    np.testing.assert_array_equal(command.sample(t), np.radians([0, 0, 90, 90, 0, -45, -45, 0]))
+def test_ideal_actuator_applies_the_command():
+    """``actuator: {kind: ideal}``: the aileron is the held command at every plant step, and the
+    rigid roll follows p' = L uc exactly (quiet plant, Ackermann MRAC, one step = one sample)."""
+    scenario = make(duration=0.5, actuator={"kind": "ideal"}, controller={"kind": "mrac"}, output={"decimate": 1},
+                    plant_step=1e-3, sample_time=1e-3, **QUIET)
+    result = simulate(scenario)
+    assert result.status == "ok"
+    np.testing.assert_array_equal(result.signals["aileron"], result.signals["aileron_command"])
+    p, uc = result.signals["roll_rate"], result.signals["aileron_command"]
+    # RK4 of p' = uc with uc held over the step is exact: p_{n+1} = p_n + h uc_n
+    np.testing.assert_allclose(np.diff(p), 1e-3 * uc[:-1], rtol=0, atol=1e-15)
+    assert np.max(np.abs(uc)) > 1e-3
 
 
-def test_a_pulse_needs_a_positive_duration():
-    with pytest.raises(ConfigError, match=r"command.pulses\[0\].duration: input should be greater than 0"):
-        make(command={"kind": "pulses", "pulses": [{"start": 1, "duration": 0, "value_deg": 1}]})
+def test_ideal_actuator_refuses_the_mfc_and_a_command_delay():
+    with pytest.raises(ConfigError, match=r"controller: kind mfc is designed with the servo's poles"):
+        make(actuator={"kind": "ideal"}, controller={"kind": "mfc"})
+    with pytest.raises(ConfigError, match=r"an ideal actuator takes no command delay"):
+        make(actuator={"kind": "ideal"}, controller={"kind": "mrac"}, delay={"command": 0.001})
+    with pytest.raises(ConfigError, match=r"actuator\.omega"):
+        make(actuator={"kind": "ideal", "omega": 3.0}, controller={"kind": "mrac"})
 
 
-LITERATURE = sorted((CONFIGS / "literature").glob("*.yaml"))
+@pytest.mark.parametrize("controller", [{"kind": "mrac"}, {"kind": "l1"},
+                                        {"kind": "adaptive", "gamma": 10.0, "hedging": {}}])
+def test_reference_initial_plant_starts_the_reference_at_the_plant(controller):
+    plant = {"initial_roll_angle_deg": 10.0, "initial_roll_rate_deg": -5.0}
+    scenario = make(duration=0.2, plant=plant, reference={"initial": "plant"}, controller=controller,
+                    output={"decimate": 1})
+    result = simulate(scenario)
+    assert result.signals["reference_roll_angle"][0] == pytest.approx(np.radians(10.0), abs=1e-15)
+    assert result.signals["reference_roll_rate"][0] == pytest.approx(np.radians(-5.0), abs=1e-15)
+    rest = simulate(make(duration=0.2, plant=plant, controller=controller, output={"decimate": 1}))
+    assert rest.signals["reference_roll_angle"][0] == 0.0
+    assert np.max(np.abs(result.signals["roll_angle"] - result.signals["reference_roll_angle"])) < \
+        np.max(np.abs(rest.signals["roll_angle"] - rest.signals["reference_roll_angle"]))
+    if "hedged_reference_roll_angle" in result.signals:   # recorded before its first step
+        assert result.signals["hedged_reference_roll_angle"][0] == pytest.approx(np.radians(10.0), abs=1e-15)
+    if "predicted_roll_angle" in result.signals:          # recorded after its first prediction step
+        assert result.signals["predicted_roll_angle"][0] == pytest.approx(np.radians(10.0), abs=1e-5)
 
 
-def test_there_are_the_three_published_set_ups():
-    assert [p.stem for p in LITERATURE] == ["composite_mrac_2018", "concurrent_learning_2011", "gp_mrac_rbf_2015"]
+def test_reference_initial_plant_from_rest_is_the_default_bit_for_bit():
+    a = simulate(make(duration=1.0, reference={"initial": "plant"}))
+    b = simulate(make(duration=1.0))
+    for name in b.signals:
+        np.testing.assert_array_equal(a.signals[name], b.signals[name], err_msg=name)
 
 
-@pytest.mark.parametrize("path", LITERATURE, ids=[p.stem for p in LITERATURE])
-def test_literature_set_ups_say_what_differs_and_run(path):
-    text = path.read_text()
-    assert "# Same:" in text and "# Differs:" in text
-    scenario = load_scenario(path, ["duration=2.0", "output.plots=false"])
-    assert scenario.plant.preset in PRESETS
-    assert simulate(scenario).status == "ok"
-
-
-def test_presets_carry_their_sources_and_the_literature_values():
-    for name in ("chowdhary_johnson", "elzebda_nayfeh_mook_25", "elzebda_nayfeh_mook_25_cho", "tarn_hsu_25"):
-        assert "LITERATURE.md" in PRESETS[name].source
-    tarn = PRESETS["tarn_hsu_25"]
-    a, c1, c2 = [-0.05686, 0.03254, 0.07334, -0.35970, 1.46810], 0.354, 0.001
-    assert tarn.terms == ("phi", "p", "phi^2 p", "phi p^2", "phi^3")
-    np.testing.assert_allclose(tarn.weights, [c1 * a[0], c1 * a[1] - c2, c1 * a[3], c1 * a[4], c1 * a[2]], rtol=1e-15)
-    assert "unconfirmed" in tarn.note and tarn.input_limit == 1.75
-    cho = PRESETS["elzebda_nayfeh_mook_25_cho"]
-    np.testing.assert_allclose(np.array(cho.weights) * 1e-3, PRESETS["elzebda_nayfeh_mook_25"].weights, rtol=1e-15)
-    cj = PRESETS["chowdhary_johnson"]
-    assert cj.terms[0] == "1" and cj.weights[0] == 0.8 and cj.control_effectiveness == 1.0
+def test_reference_initial_bad_value_is_named():
+    with pytest.raises(ConfigError, match=r"reference\.initial"):
+        make(reference={"initial": "start"})

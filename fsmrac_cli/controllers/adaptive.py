@@ -189,10 +189,11 @@ def build_adaptive(config: AdaptiveConfig, context: DesignContext, kind: str = "
         **design.report, **getattr(update, "report", {}),
     )
     nominal = design.block
-    law = AdaptiveLaw(kind, ReferenceModel(ref_a, ref_b[:, 0]), nominal, parts, update, pb, config.gamma,
+    law = AdaptiveLaw(kind, ReferenceModel(ref_a, ref_b[:, 0], context.initial_state), nominal, parts, update, pb, config.gamma,
                       config.R, report)
     if config.hedging is not None:
-        law.modifiers = (Hedging(config.hedging, reference.Ar, reference.Br, pb, nominal.k_ref, context.plant_step),)
+        law.modifiers = (Hedging(config.hedging, reference.Ar, reference.Br, pb, nominal.k_ref, context.plant_step,
+                                 context.initial_state),)
     return law
 
 

@@ -41,6 +41,9 @@ class DesignContext:
     reference_zeta: float
     sample_time: float
     plant_step: float
+    #: ``[p, phi]`` (rad/s, rad) the reference model (and a law's own references and predictors)
+    #: start at: the plant's initial state with ``reference: {initial: plant}``, else at rest
+    initial_state: tuple[float, float] = (0.0, 0.0)
 
 
 class ReferenceModel(Block):
@@ -49,18 +52,21 @@ class ReferenceModel(Block):
 
     locals = ("t0", "t1", "t2", "t3", "t4")
 
-    def __init__(self, a: np.ndarray, b: np.ndarray) -> None:
+    def __init__(self, a: np.ndarray, b: np.ndarray, initial=(0.0, 0.0)) -> None:
         n = a.shape[0]
         self.A = np.zeros((REFERENCE_SIZE, REFERENCE_SIZE))
         self.A[:n, :n] = a
         self.B = np.zeros(REFERENCE_SIZE)
         self.B[:n] = np.asarray(b).reshape(-1)
+        #: ``z`` at t = 0: ``[p_r, phi_r]`` as given (the integral and any further state at 0)
+        self.initial = np.zeros(REFERENCE_SIZE)
+        self.initial[:2] = initial
 
     def shared_vectors(self):
         return {"A": self.A.ravel().copy(), "B": self.B.copy()}
 
     def shared_states(self):
-        return {"z": np.zeros(REFERENCE_SIZE)}
+        return {"z": self.initial.copy()}
 
     def code(self):
         lines = [f"{{t{i}}} = {{B}}[{i}] * {{r}}" for i in range(REFERENCE_SIZE)]

@@ -8,7 +8,7 @@ did not deliver::
     x_h' = Ar x_h + Br r - B nu_h,     nu_h = L (uc - u),     B = [1, 0]^T
 
 (``uc`` the held command, ``u`` the actuated aileron, ``L`` the designer's
-control effectiveness). ``x_h`` starts at rest like the reference model and is
+control effectiveness). ``x_h`` starts where the reference model starts and is
 stepped at every plant step by the exact zero-order hold of ``(r, nu_h)`` held
 over the step (``u`` at the step's start). The law then uses ``x_h`` where it
 used ``x_r``: in ``s = (x_m - x_h)' P B`` and in the nominal law's reference
@@ -38,8 +38,10 @@ class Hedging(Block):
 
     locals = ("nh", "t0", "t1")
 
-    def __init__(self, config: HedgingConfig, ar: np.ndarray, br: np.ndarray, pb, k_ref, plant_step: float) -> None:
+    def __init__(self, config: HedgingConfig, ar: np.ndarray, br: np.ndarray, pb, k_ref, plant_step: float,
+                 initial=(0.0, 0.0)) -> None:
         self.config = config
+        self.initial = (float(initial[0]), float(initial[1]))
         inputs = np.hstack([np.asarray(br, dtype=float).reshape(2, 1), B_RIGID])
         self.ad, bd = zoh_discretise(np.asarray(ar, dtype=float), inputs, plant_step)
         self.br, self.bh = bd[:, 0], bd[:, 1]
@@ -57,7 +59,7 @@ class Hedging(Block):
                 "kr0": float(self.k_ref[0]), "kr1": float(self.k_ref[1])}
 
     def states(self):
-        return {"zh0": 0.0, "zh1": 0.0}
+        return {"zh0": self.initial[0], "zh1": self.initial[1]}
 
     def code(self):
         return {

@@ -55,8 +55,11 @@ class L1Law(ControllerLaw):
     leak_c = None
     locals = ("xt0", "xt1", "sg0", "sg1", "v0", "v1")
 
-    def __init__(self, kind, reference, nominal, report, numbers: dict, config: L1Config, am: np.ndarray) -> None:
+    def __init__(self, kind, reference, nominal, report, numbers: dict, config: L1Config, am: np.ndarray,
+                 initial=(0.0, 0.0)) -> None:
         super().__init__(kind, reference, nominal, report)
+        #: the predictor starts at the reference model's initial state ([p, phi])
+        self.initial = (float(initial[0]), float(initial[1]))
         self.numbers = numbers
         self.config = config
         self.am = am
@@ -65,7 +68,7 @@ class L1Law(ControllerLaw):
         return dict(self.numbers)
 
     def states(self):
-        return {**super().states(), "xh0": 0.0, "xh1": 0.0, "yr": 0.0, "ys": 0.0, "sigma_hat": 0.0}
+        return {**super().states(), "xh0": self.initial[0], "xh1": self.initial[1], "yr": 0.0, "ys": 0.0, "sigma_hat": 0.0}
 
     def sample_end(self):
         return (
@@ -117,7 +120,8 @@ def build_l1(config: L1Config, context: DesignContext) -> L1Law:
     nominal = LinearNominal([kr[0], kr[1], 0.0, 0.0], np.zeros(3), 0.0, 0.0)
     report = matrix_report(Kr=reference.Kr, Am=am, adaptation_gain=gain, predictor_E=e, predictor_Phi=phi,
                            filter_pole=a_filter, bandwidth=config.bandwidth, kg=float(kr[1]))
-    return L1Law("l1", ReferenceModel(ref_a, ref_b[:, 0]), nominal, report, numbers, config, am)
+    return L1Law("l1", ReferenceModel(ref_a, ref_b[:, 0], context.initial_state), nominal, report, numbers, config, am,
+                 context.initial_state)
 
 
 CONTROLLERS.register("l1", L1Config, build_l1, "L1 adaptive control, piecewise-constant adaptation (Cao & Hovakimyan)")

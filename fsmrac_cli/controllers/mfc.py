@@ -38,6 +38,9 @@ class MfcLaw(ControllerLaw):
 
 def build_mfc(config: MfcConfig, context: DesignContext) -> ControllerLaw:
     actuator = context.actuator
+    if actuator.ideal:
+        raise ValueError("controller: kind mfc is designed with the servo's poles (2.6), and an ideal actuator has "
+                         "none; fix: use actuator: {kind: second_order}")
     design = design_mfc(actuator.omega, actuator.zeta, context.reference_omega, context.reference_zeta, config.Qz)
     k = design.K[0]
     a_aug, b_aug = with_angle_integral(design.reference.Ar, design.reference.Br)
@@ -48,7 +51,7 @@ def build_mfc(config: MfcConfig, context: DesignContext) -> ControllerLaw:
         closed_loop_poles_real=np.real(design.closed_loop_poles), closed_loop_poles_imag=np.imag(design.closed_loop_poles),
     )
     nominal = LinearNominal(k[:4], np.concatenate([k[4:8], [k[8]]]), float(k[8]), 0.0)
-    return MfcLaw("mfc", ReferenceModel(ref_a, ref_b[:, 0]), nominal, report)
+    return MfcLaw("mfc", ReferenceModel(ref_a, ref_b[:, 0], context.initial_state), nominal, report)
 
 
 CONTROLLERS.register("mfc", MfcConfig, build_mfc, "LQR model-following control (chapter 2)")

@@ -2,6 +2,10 @@
 
 ``u'' = -wc^2 u - 2 zc wc u' + wc^2 uc``: states ``[u, u']`` (rad, rad/s).
 Position and rate limits and the command delay: :mod:`fsmrac_cli.plant.limits`.
+
+``actuator: {kind: ideal}``: no dynamics, the aileron is the held command,
+``u = uc`` (``u' = 0``), as the published wing-rock codes (LITERATURE.md
+section 2) apply the pseudo-control directly.
 """
 
 from __future__ import annotations
@@ -29,6 +33,9 @@ class ActuatorModel:
     limit: float = math.inf
     rate_limit: float = math.inf
     command_delay_steps: int = 0
+
+    #: the aileron equals the command (no dynamics): :class:`IdealActuatorModel`
+    ideal = False
 
     @property
     def limited(self) -> bool:
@@ -74,6 +81,50 @@ class ActuatorBlock(Block):
         return (Signal("aileron", "rad", "actuated aileron u", "{u}", 9),)
 
 
+@dataclass(frozen=True)
+class IdealActuatorModel(ActuatorModel):
+    """``u = uc``: no state, no dynamics. ``omega`` is infinite (a design that needs the
+    servo's poles, the MFC's, refuses it with a message)."""
+
+    omega: float = math.inf
+    zeta: float = 1.0
+    ideal = True
+
+    def matrices(self):
+        raise ValueError("actuator: kind ideal has no dynamics (no matrices); fix: use kind second_order")
+
+    def kernel_block(self) -> "IdealActuatorBlock":
+        if self.limited:
+            raise ValueError("actuator: kind ideal takes no limits and no command delay; "
+                             "fix: use kind second_order for a limited or delayed servo")
+        return IdealActuatorBlock(self)
+
+
+class IdealActuatorBlock(Block):
+    """Compiled side of ``u = uc``: outputs ``ail = uc`` (held over the sample), ``ail_rate = 0``."""
+
+    def __init__(self, model: ActuatorModel) -> None:
+        self.model = model
+
+    def outputs(self):
+        return {"ail": "{uc}", "ail_rate": "0.0"}
+
+    def signals(self):
+        return (Signal("aileron", "rad", "actuated aileron u (ideal actuator: u = uc)", "{uc}", 9),)
+
+
+class IdealActuatorConfig(ComponentConfig):
+    """``actuator: {kind: ideal}``: the aileron equals the command (no dynamics)."""
+
+    kind: Literal["ideal"] = "ideal"
+
+    def preflight(self, scenario) -> list[str]:
+        if getattr(scenario.delay, "command", 0.0) > 0.0:
+            return ["kind: an ideal actuator takes no command delay; fix: use kind second_order with delay.command, "
+                    "or delay.command: 0"]
+        return []
+
+
 class SecondOrderActuatorConfig(ComponentConfig):
     """``actuator: {kind: second_order, omega: 50.0, zeta: 0.7}`` (rad/s, -)."""
 
@@ -106,4 +157,9 @@ def build_second_order(config: SecondOrderActuatorConfig) -> ActuatorModel:
 
 
 ACTUATORS: Registry[ActuatorModel] = Registry("actuator")
+def build_ideal(config: IdealActuatorConfig) -> ActuatorModel:
+    return IdealActuatorModel()
+
+
 ACTUATORS.register("second_order", SecondOrderActuatorConfig, build_second_order, "second-order aileron actuator (2.6)")
+ACTUATORS.register("ideal", IdealActuatorConfig, build_ideal, "ideal actuator: the aileron equals the command")

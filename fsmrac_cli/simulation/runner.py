@@ -67,25 +67,33 @@ def prepare(scenario) -> Prepared:
     command_delay = delay_steps(scenario.delay.command, scenario.plant_step)
     if command_delay:
         actuator = replace(actuator, command_delay_steps=command_delay)
-    context = DesignContext(actuator, scenario.reference.omega, scenario.reference.zeta,
-                            scenario.sample_time, scenario.plant_step)
+    plant = _build(PLANTS, scenario.plant)
     return Prepared(
         scenario=scenario,
-        plant=_build(PLANTS, scenario.plant),
+        plant=plant,
         actuator=actuator,
         command=_build(COMMANDS, scenario.command),
         disturbance=_build(DISTURBANCES, scenario.disturbance).realise(scenario.duration),
         noise=_build(NOISES, scenario.noise),
-        law=_build(CONTROLLERS, scenario.controller, context),
+        law=_build(CONTROLLERS, scenario.controller, design_context(scenario, actuator, plant)),
     )
+
+
+def design_context(scenario, actuator: ActuatorModel, plant: Optional[PlantModel] = None) -> DesignContext:
+    """What a controller design reads besides its own section; the reference model starts at
+    the plant's initial state with ``reference: {initial: plant}``, else at rest."""
+    initial = (0.0, 0.0)
+    if scenario.reference.initial == "plant":
+        plant = plant or _build(PLANTS, scenario.plant)
+        initial = (float(plant.initial_state[0]), float(plant.initial_state[1]))
+    return DesignContext(actuator, scenario.reference.omega, scenario.reference.zeta,
+                         scenario.sample_time, scenario.plant_step, initial)
 
 
 def design_law(scenario) -> ControllerLaw:
     """The scenario's controller law alone (no signal drawn): for analyses and reports."""
     actuator = _build(ACTUATORS, scenario.actuator)
-    context = DesignContext(actuator, scenario.reference.omega, scenario.reference.zeta,
-                            scenario.sample_time, scenario.plant_step)
-    return _build(CONTROLLERS, scenario.controller, context)
+    return _build(CONTROLLERS, scenario.controller, design_context(scenario, actuator))
 
 
 def keeps_traces(scenario) -> bool:
