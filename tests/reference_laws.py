@@ -184,3 +184,25 @@ class WindowEstimate:
 
 def concurrent_learning_step(w, beta, s, gamma, gamma_cl, dt, stack: HistoryStack) -> np.ndarray:
     return np.asarray(w) + gamma * dt * (np.asarray(beta) * s) + dt * gamma_cl * stack.gradient(w)
+
+
+# ---------------------------------------------------------------------------
+# optimal control modification (Nguyen 2012)
+# ---------------------------------------------------------------------------
+def ocm_coefficient(a, p) -> float:
+    """``c = B' P A^-1 B`` with ``B = [1, 0]'`` (states ``[p, phi]``)."""
+    b = np.array([1.0, 0.0])
+    return float(b @ np.asarray(p) @ np.linalg.solve(np.asarray(a), b))
+
+
+def ocm_step(w, beta, s, gamma, nu, c, dt) -> np.ndarray:
+    """Exact step of ``W' = gamma beta (s + nu c W' beta)`` with ``beta``, ``s`` held: the linear
+    ODE ``[W; 1]' = [[gamma nu c beta beta', gamma s beta], [0, 0]] [W; 1]`` by the matrix exponential."""
+    from scipy.linalg import expm
+
+    beta = np.asarray(beta, float)
+    n = beta.size
+    m = np.zeros((n + 1, n + 1))
+    m[:n, :n] = gamma * nu * c * np.outer(beta, beta)
+    m[:n, n] = gamma * s * beta
+    return (expm(m * dt) @ np.append(np.asarray(w, float), 1.0))[:n]

@@ -180,6 +180,9 @@ def build_adaptive(config: AdaptiveConfig, context: DesignContext, kind: str = "
     a_aug, b_aug = with_angle_integral(reference.Ar, reference.Br)
     ref_a, ref_b = zoh_discretise(a_aug, b_aug, context.plant_step)
     update = UPDATES.get(config.update.kind).build(config.update, config.gamma, context.sample_time)
+    bind = getattr(update, "bind_error_model", None)
+    if bind is not None:  # rules that need the error dynamics (optimal control modification, composite)
+        bind(design.A, p, pb)
     parts = [BASES.get(part.kind).build(part) for part in config.basis]
     kr = reference.Kr[0]
     report = matrix_report(

@@ -33,12 +33,15 @@ from .base import LinearNominal
 
 @dataclass(frozen=True)
 class NominalDesign:
-    """The nominal block, ``P`` and ``PB`` (states ``[p, phi]``), and design numbers to report."""
+    """The nominal block, ``P`` and ``PB`` (states ``[p, phi]``), and design numbers to report.
+    ``A`` is the error-dynamics matrix ``e' = A e + B (Delta - uad)`` whose Lyapunov matrix is ``P``
+    (rules that need it, e.g. the optimal control modification, read it)."""
 
     block: LinearNominal
     P: np.ndarray
     PB: np.ndarray
     report: dict[str, Any] = field(default_factory=dict)
+    A: np.ndarray = field(default_factory=lambda: np.zeros((2, 2)))
 
 
 class AckermannConfig(ComponentConfig):
@@ -67,7 +70,7 @@ def build_ackermann(config: AckermannConfig, reference: ReferenceModel, r_diag) 
     kr = reference.Kr[0]
     # Kr H: the thesis's "0.26 r" in (3.21) is a typo for 0.16
     block = LinearNominal([kr[0], kr[1], 0.0, 0.0], np.zeros(3), 0.0, float(kr[1]))
-    return NominalDesign(block, p, (p @ B_RIGID)[:, 0], {})
+    return NominalDesign(block, p, (p @ B_RIGID)[:, 0], {}, np.asarray(reference.Ar, dtype=float))
 
 
 def build_pd_inversion(config: PdInversionConfig, reference: ReferenceModel, r_diag) -> NominalDesign:
@@ -80,7 +83,7 @@ def build_pd_inversion(config: PdInversionConfig, reference: ReferenceModel, r_d
                           0.0, float(kr[1]))
     report = {"error_dynamics_A": design.A.tolist(), "error_poles_real": np.real(design.poles).tolist(),
               "error_poles_imag": np.imag(design.poles).tolist(), "Kp": config.Kp, "Kd": config.Kd}
-    return NominalDesign(block, design.P, design.PB, report)
+    return NominalDesign(block, design.P, design.PB, report, np.asarray(design.A, dtype=float))
 
 
 NOMINALS: Registry[NominalDesign] = Registry("nominal")
