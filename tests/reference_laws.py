@@ -206,3 +206,54 @@ def ocm_step(w, beta, s, gamma, nu, c, dt) -> np.ndarray:
     m[:n, :n] = gamma * nu * c * np.outer(beta, beta)
     m[:n, n] = gamma * s * beta
     return (expm(m * dt) @ np.append(np.asarray(w, float), 1.0))[:n]
+
+
+# ---------------------------------------------------------------------------
+# composite MRAC (Slotine & Li; Cho, Shin, Kim & Tsourdos 2018)
+# ---------------------------------------------------------------------------
+class CompositeReference:
+    """The sampled composite law of fsmrac_cli/controllers/composite.py, written plainly.
+
+    ``sample(w, beta, s, p, u)`` returns ``W+``; ``p`` the measured roll rate and ``u`` the
+    actuated aileron at this sample; the model error is ``Delta = p' - L u``.
+    """
+
+    def __init__(self, n, gamma, gamma_c, tau, dt, effectiveness=1.0, memory="instant", k_low=1.0, k_high=10.0,
+                 theta=0.1, norm_eps=1e-10):
+        self.gamma, self.gamma_c, self.tau, self.dt, self.L = gamma, gamma_c, tau, dt, effectiveness
+        self.memory, self.k_low, self.k_high, self.theta, self.norm_eps = memory, k_low, k_high, theta, norm_eps
+        self.a = math.exp(-dt / tau)
+        self.bf = np.zeros(n)
+        self.y = 0.0
+        self.prev = None
+        self.omega, self.m = np.zeros((n, n)), np.zeros(n)
+        self.omega_a, self.m_a, self.saved = np.zeros((n, n)), np.zeros(n), 0.0
+        self.eps = 0.0
+
+    def sample(self, w, beta, s, p, u):
+        w, beta = np.asarray(w, float), np.asarray(beta, float)
+        if self.prev is not None:
+            p_prev, u_prev, beta_prev = self.prev
+            delta = (p - p_prev) / self.dt - self.L * u_prev      # the model error Delta
+            self.y = self.a * self.y + (1 - self.a) * delta
+            self.bf = self.a * self.bf + (1 - self.a) * beta_prev
+        self.eps = float(w @ self.bf - self.y)
+        if self.memory == "instant":
+            grad = self.bf * self.eps
+        else:
+            norm = np.linalg.norm(self.bf) + self.norm_eps
+            rate = np.linalg.norm((beta - self.bf) / self.tau) / norm
+            k = self.k_low + (self.k_high - self.k_low) * math.tanh(self.theta * rate)
+            decay = math.exp(-k * self.dt)
+            gain = (1 - decay) / k if k > 0 else self.dt
+            b, yn = self.bf / norm, self.y / norm
+            self.omega = decay * self.omega + gain * np.outer(b, b)
+            self.m = decay * self.m + gain * b * yn
+            low = float(np.linalg.eigvalsh(self.omega)[0])
+            if low <= 1e-12 * np.trace(self.omega):      # rank-deficient: exactly 0, not rounding
+                low = 0.0
+            if low >= self.saved:
+                self.saved, self.omega_a, self.m_a = low, self.omega.copy(), self.m.copy()
+            grad = self.omega_a @ w - self.m_a
+        self.prev = (p, u, beta)
+        return w + self.gamma * self.dt * beta * s - self.gamma_c * self.dt * grad

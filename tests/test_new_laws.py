@@ -8,7 +8,7 @@ import pytest
 from fsmrac_cli.simulation import simulate
 
 from conftest import make
-from reference_laws import ocm_coefficient, ocm_step
+from reference_laws import CompositeReference, ocm_coefficient, ocm_step
 from test_laws import STATE, _every_sample, _replay, _state_basis, _traces_equal
 
 
@@ -41,3 +41,37 @@ def test_ocm_against_reference(nominal):
     worst = _replay(result, _state_basis(sig), lambda k, w, b: ocm_step(w, b, s[k], gamma, nu, c, 1e-3))
     assert worst < 1e-9 * max(1.0, np.max(np.abs(result.weights)))
     assert np.max(np.abs(result.weights)) > 1e-3
+
+
+@pytest.mark.parametrize("memory", ["instant", "finite_excitation"])
+def test_composite_with_zero_gain_is_the_plain_law(plain, memory):
+    controller = {**STATE, "update": {"kind": "composite", "gamma_c": 0.0, "memory": memory}}
+    _traces_equal(simulate(make(duration=3.0, controller=controller)), plain)
+
+
+@pytest.mark.parametrize("memory", ["instant", "finite_excitation"])
+def test_composite_against_reference(memory):
+    """On a basis the command excites well ([phi, p], a 0.5 Hz sine): the memory's smallest
+    eigenvalue is far above rounding, so its save/keep decisions are the reference's."""
+    gamma, gamma_c, tau = 50.0, 20.0, 0.01
+    update = {"kind": "composite", "gamma_c": gamma_c, "tau": tau, "memory": memory}
+    controller = {"kind": "adaptive", "gamma": gamma, "basis": [{"kind": "state", "terms": ["phi", "p"]}],
+                  "update": update}
+    result, sig, s, _ = _every_sample(controller, duration=3.0, noise={"kind": "none"},
+                                      command={"kind": "sine", "amplitude_deg": 20.0, "frequency_hz": 0.5})
+    ref = CompositeReference(2, gamma, gamma_c, tau, 1e-3, 1.0, memory)
+    errors = []
+
+    def step(k, w, b):
+        w = ref.sample(w, b, s[k], sig["measured_roll_rate"][k], sig["aileron"][k])
+        errors.append(ref.eps)
+        return w
+
+    betas = np.column_stack([sig["measured_roll_angle"], sig["measured_roll_rate"]])
+    worst = _replay(result, betas, step)
+    assert worst < 1e-9 * max(1.0, np.max(np.abs(result.weights)))
+    np.testing.assert_allclose(sig["composite_error"], errors, rtol=1e-9, atol=1e-12)
+    assert np.max(np.abs(errors)) > 1e-4   # the composite term acted
+    if memory == "finite_excitation":
+        low = sig["composite_min_eig"]
+        assert low[-1] > 1e-3 and np.all(np.diff(low) >= 0)
