@@ -257,3 +257,27 @@ class CompositeReference:
             grad = self.omega_a @ w - self.m_a
         self.prev = (p, u, beta)
         return w + self.gamma * self.dt * beta * s - self.gamma_c * self.dt * grad
+
+
+# ---------------------------------------------------------------------------
+# closed-loop reference model (Gibson, Annaswamy & Lavretsky 2013)
+# ---------------------------------------------------------------------------
+def crm_discretisation(ar, h):
+    """``(e^(Ar h), int_0^h e^(Ar t) dt)`` by the matrix exponential of ``[[Ar, I], [0, 0]]``."""
+    from scipy.linalg import expm
+
+    m = np.zeros((4, 4))
+    m[:2, :2], m[:2, 2:] = ar, np.eye(2)
+    big = expm(m * h)
+    return big[:2, :2], big[:2, 2:]
+
+
+def crm_replay(x_m, x_r, ell, ad, bd):
+    """``x_c = x_r + d`` at every sample (one sample per plant step): ``v = l (x_m - x_c)`` held,
+    ``d+ = Ad d + Bd v``; rows of ``x_m``, ``x_r`` are ``[p, phi]``."""
+    d = np.zeros(2)
+    out = np.zeros_like(np.asarray(x_r, float))
+    for k in range(len(x_r)):
+        out[k] = x_r[k] + d
+        d = ad @ d + bd @ (ell * (x_m[k] - out[k]))
+    return out

@@ -8,7 +8,8 @@ import pytest
 from fsmrac_cli.simulation import simulate
 
 from conftest import make
-from reference_laws import CompositeReference, ocm_coefficient, ocm_step
+from reference_laws import (CompositeReference, crm_discretisation, crm_replay, leakage_step, ocm_coefficient,
+                            ocm_step)
 from test_laws import STATE, _every_sample, _replay, _state_basis, _traces_equal
 
 
@@ -75,3 +76,47 @@ def test_composite_against_reference(memory):
     if memory == "finite_excitation":
         low = sig["composite_min_eig"]
         assert low[-1] > 1e-3 and np.all(np.diff(low) >= 0)
+
+
+# ---------------------------------------------------------------------------
+# closed-loop reference model (Gibson, Annaswamy & Lavretsky 2013)
+# ---------------------------------------------------------------------------
+def test_closed_loop_reference_with_zero_gain_is_the_plain_law(plain):
+    controller = {**STATE, "closed_loop_reference": {"gain": 0.0}}
+    result = simulate(make(duration=3.0, controller=controller))
+    for name in plain.signals:
+        np.testing.assert_array_equal(result.signals[name], plain.signals[name], err_msg=name)
+    np.testing.assert_array_equal(result.weights, plain.weights)
+    np.testing.assert_array_equal(result.signals["crm_reference_roll_angle"], plain.signals["reference_roll_angle"])
+
+
+@pytest.mark.parametrize("nominal", [{"kind": "ackermann"}, {"kind": "pd_inversion", "Kp": 1.5, "Kd": 1.3}])
+def test_closed_loop_reference_against_reference(nominal):
+    ell, gamma = 3.0, 50.0
+    controller = {**STATE, "gamma": gamma, "nominal": nominal, "closed_loop_reference": {"gain": ell}}
+    result, sig, _, _ = _every_sample(controller, duration=2.0, plant={"initial_roll_angle_deg": 5.0})
+    ar = np.asarray(result.design["Ar"])
+    ad, bd = crm_discretisation(ar, 1e-3)
+    x_m = np.column_stack([sig["measured_roll_rate"], sig["measured_roll_angle"]])
+    x_r = np.column_stack([sig["reference_roll_rate"], sig["reference_roll_angle"]])
+    x_c = crm_replay(x_m, x_r, ell, ad, bd)
+    got = np.column_stack([sig["crm_reference_roll_rate"], sig["crm_reference_roll_angle"]])
+    np.testing.assert_allclose(got, x_c, rtol=0, atol=1e-12)
+    assert np.max(np.abs(x_c - x_r)) > 1e-3           # the feedback moved the reference
+    pb = np.asarray(result.design["PB"])
+    s = (x_m - x_c) @ pb
+    worst = _replay(result, _state_basis(sig), lambda k, w, b: leakage_step(w, b, s[k], gamma, 0.0, 1e-3))
+    assert worst < 1e-9 * max(1.0, np.max(np.abs(result.weights)))
+    # the closed loop tracks its own reference better than the open-loop law tracks x_r
+    open_loop, osig, *_ = _every_sample({**STATE, "gamma": gamma, "nominal": nominal}, duration=2.0,
+                                        plant={"initial_roll_angle_deg": 5.0})
+    e_open = np.column_stack([osig["measured_roll_rate"] - osig["reference_roll_rate"],
+                              osig["measured_roll_angle"] - osig["reference_roll_angle"]])
+    assert np.max(np.abs(x_m - x_c)) < np.max(np.abs(e_open))
+
+
+def test_closed_loop_reference_and_hedging_together_are_refused():
+    from fsmrac_cli.errors import ConfigError
+
+    with pytest.raises(ConfigError, match=r"both rewrite the law's reference model"):
+        make(controller={**STATE, "hedging": {}, "closed_loop_reference": {"gain": 1.0}})

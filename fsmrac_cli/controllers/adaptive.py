@@ -14,7 +14,7 @@ from __future__ import annotations
 from typing import Any, Literal, Optional
 
 import numpy as np
-from pydantic import Field, PositiveFloat, field_validator
+from pydantic import Field, PositiveFloat, field_validator, model_validator
 
 from ..design.lyapunov import lyapunov_p
 from ..design.models import B_RIGID, adaptive_reference_model, with_angle_integral, zoh_discretise
@@ -22,6 +22,7 @@ from ..schema import ComponentConfig
 from ..simulation.blocks import Bound
 from .bases import BASES
 from .base import CONTROLLERS, ControllerLaw, DesignContext, LinearNominal, ReferenceModel, matrix_report
+from .closed_loop_reference import ClosedLoopReference, ClosedLoopReferenceConfig
 from .hedging import Hedging, HedgingConfig
 from .nominal import NOMINALS
 from .updates import UPDATES, leakage_rate
@@ -66,6 +67,15 @@ class AdaptiveConfig(ComponentConfig):
                         description="update rule: sigma, e_modification, projection, dead_zone, concurrent_learning")
     nominal: Any = Field({"kind": "ackermann"}, validate_default=True, description="nominal law: ackermann, pd_inversion")
     hedging: Optional[HedgingConfig] = Field(None, description="pseudo-control hedging (absent: none)")
+    closed_loop_reference: Optional[ClosedLoopReferenceConfig] = Field(
+        None, description="closed-loop reference model, error feedback gain l (absent: open loop)")
+
+    @model_validator(mode="after")
+    def _one_reference(self):
+        if self.hedging is not None and self.closed_loop_reference is not None:
+            raise ValueError("hedging, closed_loop_reference: both rewrite the law's reference model; "
+                             "fix: use one of them")
+        return self
 
     @field_validator("basis", mode="before")
     @classmethod
@@ -194,6 +204,9 @@ def build_adaptive(config: AdaptiveConfig, context: DesignContext, kind: str = "
     nominal = design.block
     law = AdaptiveLaw(kind, ReferenceModel(ref_a, ref_b[:, 0], context.initial_state), nominal, parts, update, pb, config.gamma,
                       config.R, report)
+    if config.closed_loop_reference is not None:
+        law.modifiers = (ClosedLoopReference(config.closed_loop_reference, reference.Ar, pb, nominal.k_ref,
+                                             context.plant_step),)
     if config.hedging is not None:
         law.modifiers = (Hedging(config.hedging, reference.Ar, reference.Br, pb, nominal.k_ref, context.plant_step,
                                  context.initial_state),)
