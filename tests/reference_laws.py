@@ -107,11 +107,13 @@ class HistoryStack:
     ``sigma_min`` of the stack, if that beats the current one (else it is dropped).
     """
 
-    def __init__(self, n_basis: int, max_size: int, threshold: float) -> None:
+    def __init__(self, n_basis: int, max_size: int, threshold: float, recording: str = "sv_max") -> None:
         self.beta = np.zeros((n_basis, 0))
         self.delta = np.zeros(0)
         self.max_size, self.threshold = max_size, threshold
         self.last = None
+        self.recording = recording   # full stack: sv_max (swap), static (keep), cyclic (replace the oldest)
+        self.oldest = 0
 
     @property
     def size(self) -> int:
@@ -128,6 +130,12 @@ class HistoryStack:
         if self.size < self.max_size:
             self.beta = np.column_stack([self.beta, beta])
             self.delta = np.append(self.delta, delta)
+            return True
+        if self.recording == "static":
+            return False
+        if self.recording == "cyclic":
+            self.beta[:, self.oldest], self.delta[self.oldest] = beta, delta
+            self.oldest = (self.oldest + 1) % self.max_size
             return True
         best, best_j = sigma_min(self.beta), -1
         for j in range(self.size):

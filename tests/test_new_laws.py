@@ -8,7 +8,7 @@ import pytest
 from fsmrac_cli.simulation import simulate
 
 from conftest import make
-from reference_laws import (CompositeReference, crm_discretisation, crm_replay, leakage_step, ocm_coefficient,
+from reference_laws import (CompositeReference, HistoryStack, WindowEstimate, sigma_min, crm_discretisation, crm_replay, leakage_step, ocm_coefficient,
                             ocm_step)
 from test_laws import STATE, _every_sample, _replay, _state_basis, _traces_equal
 
@@ -120,3 +120,31 @@ def test_closed_loop_reference_and_hedging_together_are_refused():
 
     with pytest.raises(ConfigError, match=r"both rewrite the law's reference model"):
         make(controller={**STATE, "hedging": {}, "closed_loop_reference": {"gain": 1.0}})
+
+
+# ---------------------------------------------------------------------------
+# concurrent learning's recording strategies (Chowdhary & Johnson, ACC 2011)
+# ---------------------------------------------------------------------------
+@pytest.mark.parametrize("recording", ["static", "cyclic", "sv_max"])
+def test_concurrent_learning_recordings_against_reference(recording):
+    update = {"kind": "concurrent_learning", "gamma_cl": 5.0, "max_size": 4, "threshold": 0.05, "window": 0.02,
+              "recording": recording}
+    result, sig, s, _ = _every_sample({**STATE, "gamma": 10.0, "update": update}, duration=3.0)
+    stack = HistoryStack(5, 4, 0.05, recording)
+    window = WindowEstimate(20, 1e-3, 1.0)
+    lows = []
+
+    def step(k, w, beta):
+        w = w + 10.0 * 1e-3 * (beta * s[k]) + 1e-3 * 5.0 * stack.gradient(w)
+        got = window.sample(sig["measured_roll_rate"][k], sig["aileron"][k], beta)
+        if got is not None:
+            stack.offer(*got)
+        lows.append(sigma_min(stack.beta))
+        return w
+
+    worst = _replay(result, _state_basis(sig), step)
+    assert worst < 1e-9 * max(1.0, np.max(np.abs(result.weights)))
+    np.testing.assert_allclose(sig["stack_sigma_min"], lows, rtol=1e-6, atol=1e-12)  # Gram eigenvalues vs SVD
+    assert stack.size == 4
+    if recording == "static":
+        assert np.all(np.diff(lows[np.argmax(np.asarray(sig["stack_size"]) == 4):]) == 0)

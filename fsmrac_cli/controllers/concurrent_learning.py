@@ -25,7 +25,11 @@ Recording (the novelty test): a candidate is kept when the stack is empty or
 ``|beta_j - beta_last| / |beta_j| >= threshold``; when the stack is full it
 replaces the point whose replacement gives the largest ``sigma_min`` (smallest
 singular value of the ``n_basis x size`` stack matrix, from the eigenvalues of
-the smaller Gram matrix), if that beats the current one. Recorded signals:
+the smaller Gram matrix), if that beats the current one (``recording: sv_max``,
+Chowdhary & Johnson, "A singular value maximizing data recording algorithm for
+concurrent learning", ACC 2011). The two baselines of that paper:
+``recording: static`` keeps the first full stack, ``recording: cyclic`` replaces
+the oldest point (a ring). Recorded signals:
 ``stack_size`` and ``stack_sigma_min``. An empty stack (``max_size: 0``) is the
 plain law.
 """
@@ -73,6 +77,8 @@ class ConcurrentLearningConfig(ComponentConfig):
     threshold: float = Field(0.081, ge=0, description="novelty test |beta - beta_last| / |beta| >= threshold")
     window: float = Field(0.05, gt=0, description="s, the window of the Delta estimate (a multiple of sample_time)")
     control_effectiveness: float = Field(1.0, gt=0, description="L, the designer's estimate, (rad/s^2)/rad")
+    recording: Literal["sv_max", "static", "cyclic"] = Field(
+        "sv_max", description="a full stack: swap to maximise sigma_min, keep it (static), or replace the oldest (cyclic)")
 
 
 class ConcurrentLearning(Block):
@@ -103,8 +109,11 @@ class ConcurrentLearning(Block):
     def shared_ints(self):
         return {"nb": self.n_basis, "ms": self.config.max_size, "m": self.m}
 
+    def structure(self):
+        return (self.config.recording,)
+
     def states(self):
-        return {"size": 0.0, "sigma_min": 0.0, "count": 0.0, "started": 0.0, "p_start": 0.0, "usum": 0.0}
+        return {"ring": 0.0, "size": 0.0, "sigma_min": 0.0, "count": 0.0, "started": 0.0, "p_start": 0.0, "usum": 0.0}
 
     def vector_states(self):
         nb, ms = self.n_basis, self.config.max_size
@@ -163,6 +172,29 @@ class ConcurrentLearning(Block):
             "                    {SD}[{jj}] = {dhat}\n"
             "                    {size} += 1.0\n"
             "                    {sigma_min} = stack_sigma_min({SB}, {jj} + 1, {nb}, -1, {bsum})\n"
+            + self._full_stack() +
+            "            {p_start} = {p_m}\n"
+            "            {usum} = 0.5 * {ail}\n"
+            "            {count} = 0.0\n"
+            "            for i in range({nb}):\n"
+            "                {bsum}[i] = 0.5 * {beta}[i]"
+        )}
+
+    def _full_stack(self) -> str:
+        """The template of a candidate offered to a full stack (by ``recording``)."""
+        if self.config.recording == "static":
+            return ""
+        if self.config.recording == "cyclic":
+            return (
+                "                else:\n"
+                "                    {jj} = int({ring})\n"
+                "                    for i in range({nb}):\n"
+                "                        {SB}[{jj} * {nb} + i] = {bsum}[i]\n"
+                "                    {SD}[{jj}] = {dhat}\n"
+                "                    {ring} = float(({jj} + 1) % {ms})\n"
+                "                    {sigma_min} = stack_sigma_min({SB}, {ms}, {nb}, -1, {bsum})\n"
+            )
+        return (
             "                else:\n"
             "                    {best} = {sigma_min}\n"
             "                    {best_j} = -1\n"
@@ -176,12 +208,7 @@ class ConcurrentLearning(Block):
             "                            {SB}[{best_j} * {nb} + i] = {bsum}[i]\n"
             "                        {SD}[{best_j}] = {dhat}\n"
             "                        {sigma_min} = {best}\n"
-            "            {p_start} = {p_m}\n"
-            "            {usum} = 0.5 * {ail}\n"
-            "            {count} = 0.0\n"
-            "            for i in range({nb}):\n"
-            "                {bsum}[i] = 0.5 * {beta}[i]"
-        )}
+        )
 
     def signals(self):
         return (
