@@ -165,28 +165,30 @@ class WindowEstimate:
     ``beta_bar = mean_trap(beta)`` (trapezoid means over the ``m + 1`` samples),
     since ``p_k - p_{k-m} = int (L u + Delta) dt``. Candidates every ``m`` samples."""
 
-    def __init__(self, m: int, dt: float, effectiveness: float = 1.0) -> None:
-        self.m, self.dt, self.effectiveness = m, dt, effectiveness
-        self.count = 0
-        self.p_start = None
-        self.beta_sum = None
-        self.u_sum = 0.0
+    def __init__(self, m: int, dt: float, effectiveness: float = 1.0, pairing: str = "trapezoid") -> None:
+        self.m, self.dt, self.effectiveness, self.pairing = m, dt, effectiveness, pairing
+        self.window = None
 
     def sample(self, p, u, beta):
-        """Feed sample ``k``; return ``(beta_bar, Delta_hat)`` at a window end, else None."""
+        """Feed sample ``k``; return ``(beta_bar, Delta_hat)`` at a window end, else None.
+        ``pairing: forward``: ``beta`` at the window's start, ``u`` averaged over its last ``m`` samples."""
         beta = np.asarray(beta, float)
-        if self.p_start is None:
-            self.p_start, self.beta_sum, self.u_sum, self.count = p, 0.5 * beta, 0.5 * u, 0
+        if self.window is None:
+            self.window = [(p, u, beta)]
             return None
-        self.count += 1
-        if self.count < self.m:
-            self.beta_sum = self.beta_sum + beta
-            self.u_sum += u
+        self.window.append((p, u, beta))
+        if len(self.window) < self.m + 1:
             return None
-        beta_bar = (self.beta_sum + 0.5 * beta) / self.m
-        u_bar = (self.u_sum + 0.5 * u) / self.m
-        delta = (p - self.p_start) / (self.m * self.dt * self.effectiveness) - u_bar
-        self.p_start, self.beta_sum, self.u_sum, self.count = p, 0.5 * beta, 0.5 * u, 0
+        ps, us, bs = zip(*self.window)
+        if self.pairing == "forward":
+            beta_bar, u_bar = bs[0], float(np.mean(us[1:]))
+        else:
+            weights = np.ones(self.m + 1)
+            weights[0] = weights[-1] = 0.5
+            beta_bar = (weights[:, None] * np.array(bs)).sum(axis=0) / self.m
+            u_bar = float(weights @ np.array(us)) / self.m
+        delta = (ps[-1] - ps[0]) / (self.m * self.dt * self.effectiveness) - u_bar
+        self.window = [self.window[-1]]
         return beta_bar, delta
 
 

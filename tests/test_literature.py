@@ -63,3 +63,36 @@ def test_reference_initial_plant_from_rest_is_the_default_bit_for_bit():
 def test_reference_initial_bad_value_is_named():
     with pytest.raises(ConfigError, match=r"reference\.initial"):
         make(reference={"initial": "start"})
+
+
+# ---------------------------------------------------------------------------
+# the configs/literature/ files against their sources' numbers
+# ---------------------------------------------------------------------------
+from fsmrac_cli.config import load_scenario  # noqa: E402
+
+from conftest import CONFIGS  # noqa: E402
+
+LITERATURE = CONFIGS / "literature"
+CL_W_STAR = np.array([0.0, 0.2314, 0.6918, -0.6245, 0.0095, 0.0214])
+
+
+@pytest.mark.parametrize("suffix, ours, published", [
+    ("", 0.5153, 0.3519), ("_static", 0.0240, 0.0265), ("_cyclic", 0.0865, 0.0980)],
+    ids=["sv_max", "static", "cyclic"])
+def test_concurrent_learning_acc_2011_final_sigma_min(suffix, ours, published):
+    """Chowdhary & Johnson ACC 2011: the final sigma_min of the stack per recording strategy.
+    Ours within 1e-4 of the numbers stated in the file; the published static and cyclic values
+    within 15 %, the singular-value maximising one 46 % above (the reason: docs/laws-new.md)."""
+    result = simulate(load_scenario(LITERATURE / f"concurrent_learning_acc_2011{suffix}.yaml", ["output.plots=false"]))
+    assert result.status == "ok"
+    final = float(result.signals["stack_sigma_min"][-1])
+    assert final == pytest.approx(ours, abs=1e-4)
+    ratio = final / published
+    assert (0.85 < ratio < 1.0) if suffix else (1.4 < ratio < 1.5)
+    t = result.signals["time"]
+    miss_at_20 = np.linalg.norm(result.weights[np.searchsorted(t, 20.0)] - CL_W_STAR)
+    if not suffix:  # "with the last, the weights converge within 20 s"
+        assert miss_at_20 < 0.01
+        assert np.linalg.norm(result.weights[-1] - CL_W_STAR) < 1e-4
+    else:
+        assert miss_at_20 > 0.1

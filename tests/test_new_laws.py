@@ -148,3 +148,22 @@ def test_concurrent_learning_recordings_against_reference(recording):
     assert stack.size == 4
     if recording == "static":
         assert np.all(np.diff(lows[np.argmax(np.asarray(sig["stack_size"]) == 4):]) == 0)
+
+
+def test_concurrent_learning_forward_pairing_against_reference():
+    update = {"kind": "concurrent_learning", "gamma_cl": 5.0, "max_size": 5, "threshold": 0.05, "window": 0.01,
+              "pairing": "forward"}
+    result, sig, s, _ = _every_sample({**STATE, "gamma": 10.0, "update": update}, duration=2.0)
+    stack = HistoryStack(5, 5, 0.05)
+    window = WindowEstimate(10, 1e-3, 1.0, "forward")
+
+    def step(k, w, beta):
+        w = w + 10.0 * 1e-3 * (beta * s[k]) + 1e-3 * 5.0 * stack.gradient(w)
+        got = window.sample(sig["measured_roll_rate"][k], sig["aileron"][k], beta)
+        if got is not None:
+            stack.offer(*got)
+        return w
+
+    worst = _replay(result, _state_basis(sig), step)
+    assert worst < 1e-9 * max(1.0, np.max(np.abs(result.weights)))
+    assert stack.size == 5

@@ -15,7 +15,11 @@ cancels it). Over a window of ``m`` samples ending at sample ``k``
 
     Delta_j = (p_k - p_{k-m}) / (m dt L) - mean(u),     beta_j = mean(beta)
 
-with trapezoid means over the ``m + 1`` samples, ``p`` the measured roll rate,
+with trapezoid means over the ``m + 1`` samples (``pairing: forward``: ``beta_j`` the basis at
+the window's start and ``mean(u)`` the mean of ``u`` read at the window's last ``m`` samples:
+with an ideal actuator the aileron read at a sample is the command held over the sample
+before it, so for a one-sample window and an Euler plant ``Delta_j = Delta(x_{k-1})``
+exactly), ``p`` the measured roll rate,
 ``u`` the actuated aileron and ``L`` the designer's ``control_effectiveness``.
 It is exact for a constant ``Delta`` and second order in the window otherwise;
 noise on ``p`` enters divided by the window (choose it long against the noise,
@@ -77,6 +81,9 @@ class ConcurrentLearningConfig(ComponentConfig):
     threshold: float = Field(0.081, ge=0, description="novelty test |beta - beta_last| / |beta| >= threshold")
     window: float = Field(0.05, gt=0, description="s, the window of the Delta estimate (a multiple of sample_time)")
     control_effectiveness: float = Field(1.0, gt=0, description="L, the designer's estimate, (rad/s^2)/rad")
+    pairing: Literal["trapezoid", "forward"] = Field(
+        "trapezoid", description="(beta_j, Delta_j) from trapezoid means over the window, or beta at its start and "
+                                 "u read at its last samples (exact: Euler plant, ideal actuator, one-sample window)")
     recording: Literal["sv_max", "static", "cyclic"] = Field(
         "sv_max", description="a full stack: swap to maximise sigma_min, keep it (static), or replace the oldest (cyclic)")
 
@@ -104,7 +111,15 @@ class ConcurrentLearning(Block):
     def params(self):
         cfg = self.config
         return {"a": self.a, "c": self.c, "dtg": self.sample_time * cfg.gamma_cl, "thr2": cfg.threshold ** 2,
-                "inv_m": 1.0 / self.m, "inv_mdtl": 1.0 / (self.m * self.sample_time * cfg.control_effectiveness)}
+                "inv_m": 1.0 / self.m, "inv_mdtl": 1.0 / (self.m * self.sample_time * cfg.control_effectiveness),
+                **self._pairing()}
+
+    def _pairing(self) -> dict:
+        """Weights of the window's samples: trapezoid means of beta and u (start, interior, end),
+        or ``forward``: beta at the window's start and the mean of u read at its last m samples."""
+        if self.config.pairing == "forward":
+            return {"hs": 1.0, "hi": 0.0, "he": 0.0, "bm": 1.0, "us": 0.0, "ue": 1.0}
+        return {"hs": 0.5, "hi": 1.0, "he": 0.5, "bm": 1.0 / self.m, "us": 0.5, "ue": 0.5}
 
     def shared_ints(self):
         return {"nb": self.n_basis, "ms": self.config.max_size, "m": self.m}
@@ -144,24 +159,24 @@ class ConcurrentLearning(Block):
             "    if {started} == 0.0:\n"
             "        {started} = 1.0\n"
             "        {p_start} = {p_m}\n"
-            "        {usum} = 0.5 * {ail}\n"
+            "        {usum} = {us} * {ail}\n"
             "        {count} = 0.0\n"
             "        for i in range({nb}):\n"
-            "            {bsum}[i] = 0.5 * {beta}[i]\n"
+            "            {bsum}[i] = {hs} * {beta}[i]\n"
             "    else:\n"
             "        {count} += 1.0\n"
             "        if {count} < {m}:\n"
             "            for i in range({nb}):\n"
-            "                {bsum}[i] += {beta}[i]\n"
+            "                {bsum}[i] += {hi} * {beta}[i]\n"
             "            {usum} += {ail}\n"
             "        else:\n"
             "            {nb2} = 0.0\n"
             "            {dd} = 0.0\n"
             "            for i in range({nb}):\n"
-            "                {bsum}[i] = ({bsum}[i] + 0.5 * {beta}[i]) * {inv_m}\n"
+            "                {bsum}[i] = ({bsum}[i] + {he} * {beta}[i]) * {bm}\n"
             "                {nb2} += {bsum}[i] * {bsum}[i]\n"
             "                {dd} += ({bsum}[i] - {last}[i]) * ({bsum}[i] - {last}[i])\n"
-            "            {dhat} = ({p_m} - {p_start}) * {inv_mdtl} - ({usum} + 0.5 * {ail}) * {inv_m}\n"
+            "            {dhat} = ({p_m} - {p_start}) * {inv_mdtl} - ({usum} + {ue} * {ail}) * {inv_m}\n"
             "            if {nb2} > 0.0 and ({size} == 0.0 or {dd} >= {thr2} * {nb2}):\n"
             "                for i in range({nb}):\n"
             "                    {last}[i] = {bsum}[i]\n"
@@ -174,10 +189,10 @@ class ConcurrentLearning(Block):
             "                    {sigma_min} = stack_sigma_min({SB}, {jj} + 1, {nb}, -1, {bsum})\n"
             + self._full_stack() +
             "            {p_start} = {p_m}\n"
-            "            {usum} = 0.5 * {ail}\n"
+            "            {usum} = {us} * {ail}\n"
             "            {count} = 0.0\n"
             "            for i in range({nb}):\n"
-            "                {bsum}[i] = 0.5 * {beta}[i]"
+            "                {bsum}[i] = {hs} * {beta}[i]"
         )}
 
     def _full_stack(self) -> str:
