@@ -225,7 +225,8 @@ class CompositeReference:
     """The sampled composite law of fsmrac_cli/controllers/composite.py, written plainly.
 
     ``sample(w, beta, s, p, u)`` returns ``W+``; ``p`` the measured roll rate and ``u`` the
-    actuated aileron at this sample; the model error is ``Delta = p' - L u``.
+    actuated aileron read at this sample; the model error over the sample before it is
+    ``Delta = (p - p_prev) / dt - L u``.
     """
 
     def __init__(self, n, gamma, gamma_c, tau, dt, effectiveness=1.0, memory="instant", k_low=1.0, k_high=10.0,
@@ -243,8 +244,8 @@ class CompositeReference:
     def sample(self, w, beta, s, p, u):
         w, beta = np.asarray(w, float), np.asarray(beta, float)
         if self.prev is not None:
-            p_prev, u_prev, beta_prev = self.prev
-            delta = (p - p_prev) / self.dt - self.L * u_prev      # the model error Delta
+            p_prev, beta_prev = self.prev
+            delta = (p - p_prev) / self.dt - self.L * u      # the model error Delta
             self.y = self.a * self.y + (1 - self.a) * delta
             self.bf = self.a * self.bf + (1 - self.a) * beta_prev
         self.eps = float(w @ self.bf - self.y)
@@ -265,7 +266,7 @@ class CompositeReference:
             if low >= self.saved:
                 self.saved, self.omega_a, self.m_a = low, self.omega.copy(), self.m.copy()
             grad = self.omega_a @ w - self.m_a
-        self.prev = (p, u, beta)
+        self.prev = (p, beta)
         return w + self.gamma * self.dt * beta * s - self.gamma_c * self.dt * grad
 
 

@@ -96,3 +96,23 @@ def test_concurrent_learning_acc_2011_final_sigma_min(suffix, ours, published):
         assert np.linalg.norm(result.weights[-1] - CL_W_STAR) < 1e-4
     else:
         assert miss_at_20 > 0.1
+
+
+CHO_W_STAR = np.array([-18.59521, 15.162375, -62.45153, 9.54708, 21.45291])
+
+
+def _miss(result, t_s):
+    return float(np.linalg.norm(result.weights[np.searchsorted(result.signals["time"], t_s)] - CHO_W_STAR))
+
+
+def test_composite_mrac_2018_numbers_stated_in_the_file():
+    """Cho et al. 2018's FE-CMRAC numbers: tracking within 0.4 deg RMS, the weights moving
+    towards W* (published: they converge), faster than plain MRAC with the same Gamma_1."""
+    path = LITERATURE / "composite_mrac_2018.yaml"
+    composite = simulate(load_scenario(path, ["output.plots=false"]))
+    assert composite.status == "ok"
+    assert composite.metrics["rms_error_deg"] == pytest.approx(0.312, abs=0.002)
+    assert _miss(composite, 39.999) == pytest.approx(45.49, abs=0.05)
+    assert _miss(composite, 1.0) > _miss(composite, 20.0) > _miss(composite, 39.999)
+    plain = simulate(load_scenario(path, ["output.plots=false", "controller.update.gamma_c=0"]))
+    assert _miss(plain, 39.999) == pytest.approx(62.63, abs=0.05)

@@ -25,7 +25,11 @@ error is the roll acceleration not explained by the actuated aileron,
 ``Delta = p' - L u`` (``L`` the designer's ``control_effectiveness``, ``u`` the actuated
 aileron the controller reads), sampled: at sample ``k`` (period ``dt``)::
 
-      Delta^_k   = (p_m,k - p_m,k-1) / dt - L u_k-1                  (exact for an Euler plant, ideal actuator)
+      Delta^_k   = (p_m,k - p_m,k-1) / dt - L u_k                    (exact for an Euler plant, ideal actuator)
+
+(``u_k`` read at sample ``k``: with an ideal actuator the command held over the sample before
+it, so the pair ``(beta_k-1, Delta^_k)`` is exact under Euler; with a servo, first order in dt)::
+
       y_k        = a y_k-1 + (1 - a) Delta^_k,   beta_f,k = a beta_f,k-1 + (1 - a) beta_k-1,   a = exp(-dt / tau)
 
 The memory is stepped exactly for ``k`` and ``b`` held (``Omega+ = e^(-k dt) Omega + (1 - e^(-k dt)) / k b b'``),
@@ -108,7 +112,7 @@ class Composite(Block):
         return {"nb": self.n_basis}
 
     def states(self):
-        return {"started": 0.0, "p_prev": 0.0, "u_prev": 0.0, "y": 0.0, "err": 0.0,
+        return {"started": 0.0, "p_prev": 0.0, "y": 0.0, "err": 0.0,
                 "saved": 0.0, "lam": 0.0}
 
     def vector_states(self):
@@ -122,7 +126,7 @@ class Composite(Block):
     def code(self):
         filters = (
             "if {started} != 0.0:\n"
-            "    {dhat} = ({p_m} - {p_prev}) * {inv_dt} - {L} * {u_prev}\n"
+            "    {dhat} = ({p_m} - {p_prev}) * {inv_dt} - {L} * {ail}\n"
             "    {y} = {fa} * {y} + {fb} * {dhat}\n"
             "    for i in range({nb}):\n"
             "        {bf}[i] = {fa} * {bf}[i] + {fb} * {bprev}[i]\n"
@@ -185,7 +189,6 @@ class Composite(Block):
             "    {W}[i] = w_new\n"
             "    {wn2} += w_new * w_new\n"
             "{p_prev} = {p_m}\n"
-            "{u_prev} = {ail}\n"
             "for i in range({nb}):\n"
             "    {bprev}[i] = {beta}[i]\n"
             "{started} = 1.0"
