@@ -116,3 +116,18 @@ def test_composite_mrac_2018_numbers_stated_in_the_file():
     assert _miss(composite, 1.0) > _miss(composite, 20.0) > _miss(composite, 39.999)
     plain = simulate(load_scenario(path, ["output.plots=false", "controller.update.gamma_c=0"]))
     assert _miss(plain, 39.999) == pytest.approx(62.63, abs=0.05)
+
+
+def test_concurrent_learning_cdc_2011_converges_to_w_star():
+    result = simulate(load_scenario(LITERATURE / "concurrent_learning_2011.yaml", ["output.plots=false"]))
+    assert result.status == "ok"
+    np.testing.assert_allclose(result.weights[-1], [0.8, 0.2314, 0.6918, -0.6245, 0.0095, 0.0214], atol=5e-5)
+    assert result.metrics["rms_error_deg"] == pytest.approx(2.257, abs=0.002)
+    assert result.signals["stack_sigma_min"][-1] == pytest.approx(0.5643, abs=1e-4)
+
+
+def test_gp_mrac_2015_rbf_case_numbers_stated_in_the_file():
+    result = simulate(load_scenario(LITERATURE / "gp_mrac_rbf_2015.yaml", ["output.plots=false"]))
+    assert result.status == "ok"
+    assert result.metrics["rms_error_deg"] == pytest.approx(9.601, abs=0.002)
+    assert np.linalg.norm(result.weights[-1]) == pytest.approx(7.122, abs=0.002)

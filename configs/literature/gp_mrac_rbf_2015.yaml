@@ -12,29 +12,33 @@
 #   projection in Chowdhary's form (epsilon 0.1);
 # - the noise is on the roll rate only, per sample, and the angle fed back is the true
 #   angle (the source measures both with noise);
-# - an actuator (200 rad/s, zeta 0.7) and RK4 at 1e-3 s (the source: none, Euler);
-#   the reference model starts at rest (the plant at 172 deg);
-# - the control is the pseudo-control of p' = u + Delta, so no 90 deg aileron bound.
-# This run: ok, RMS error 36.5 deg (most of it the transient from 172 deg), |W| 7.16 at 50 s.
+# - the control is the pseudo-control of p' = u + Delta, so no 90 deg aileron bound;
+# - GP-MRAC itself (the paper's subject) is not implemented yet: this file runs only its
+#   RBF-MRAC comparison case.
+# As the source: explicit Euler at 0.005 s, no actuator, the reference model started at
+# the plant state. Published: no number for this case in LITERATURE.md (figures only).
+# This run: ok, RMS error 9.60 deg (most of it the transient from 172 deg), |W| 7.12 at 50 s
+# (at the projection radius 7 sqrt(1.1) = 7.34, not reached). With the testbed's defaults
+# (a 200 rad/s servo, RK4 at 1e-3 s, the reference at rest) it was RMS 36.5 deg.
 name: literature_gp_mrac_rbf_2015
 duration: 50.0
-plant_step: 1.0e-3
+plant_step: 5.0e-3
 sample_time: 5.0e-3
 plant: {kind: delta_wing_roll, preset: chowdhary_johnson,
         initial_roll_angle_deg: 171.88733853924697, initial_roll_rate_deg: 343.77467707849394}  # 3 rad, 6 rad/s
-actuator: {kind: second_order, omega: 200.0, zeta: 0.7}
+actuator: {kind: ideal}
 command: {kind: pulses, pulses: [{start: 15.0, duration: 2.0, value_deg: 114.59155902616465},
                                  {start: 25.0, duration: 2.0, value_deg: -171.88733853924697},
                                  {start: 35.0, duration: 2.0, value_deg: 171.88733853924697},
                                  {start: 45.0, duration: 2.0, value_deg: -114.59155902616465}]}
 disturbance: {kind: none}
 noise: {kind: gaussian, variance: 1.0e-4, seed: 2, feedback_angle: "true"}
-reference: {omega: 3.0, zeta: 0.5}
+reference: {omega: 3.0, zeta: 0.5, initial: plant}
 controller:
   kind: adaptive
   basis: [{kind: rbf, grid: {phi: [-1.0, 1.0, 10], p: [-1.0, 1.0, 10]}, width: 0.3, bias: true}]
   gamma: 10.0
   nominal: {kind: pd_inversion, Kp: 1.2, Kd: 1.2, Q: [1.0, 1.0]}
   update: {kind: projection, bound: 7.0, epsilon: 0.1, form: chowdhary}
-simulation: {max_roll_angle_deg: 3600.0, max_roll_rate_deg_s: 1.0e5, max_aileron_deg: 1.0e5}
+simulation: {integrator: euler, max_roll_angle_deg: 3600.0, max_roll_rate_deg_s: 1.0e5, max_aileron_deg: 1.0e5}
 output: {plots: true, decimate: 10}
