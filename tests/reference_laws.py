@@ -292,3 +292,23 @@ def crm_replay(x_m, x_r, ell, ad, bd):
         out[k] = x_r[k] + d
         d = ad @ d + bd @ (ell * (x_m[k] - out[k]))
     return out
+
+
+# ---------------------------------------------------------------------------
+# single-hidden-layer network, both layers adapted (Lewis et al. 1996; Calise & Rysdyk 1998)
+# ---------------------------------------------------------------------------
+def shl_features(v, x, activation="sigmoid"):
+    """``(sigma, sigma', z)`` at ``z = V' x``."""
+    z = np.asarray(v).T @ np.asarray(x)
+    if activation == "sigmoid":
+        sig = 1.0 / (1.0 + np.exp(-z))
+        return sig, sig * (1.0 - sig), z
+    sig = np.tanh(z)
+    return sig, 1.0 - sig * sig, z
+
+
+def shl_hidden_step(v, x, w_hidden, s, gamma_v, kappa, size, dt, activation="sigmoid"):
+    """Euler step of ``V' = gamma_v (x s (W' sigma') - kappa m V)``; ``w_hidden`` the outer weights
+    of the hidden units (without the bias weight), ``size`` = m (|s|, |e| or 1)."""
+    _, slope, _ = shl_features(v, x, activation)
+    return v + dt * gamma_v * (np.outer(x, s * np.asarray(w_hidden) * slope) - kappa * size * v)

@@ -8,7 +8,8 @@ import pytest
 from fsmrac_cli.simulation import simulate
 
 from conftest import make
-from reference_laws import (CompositeReference, HistoryStack, WindowEstimate, sigma_min, crm_discretisation, crm_replay, leakage_step, ocm_coefficient,
+from reference_laws import (CompositeReference, HistoryStack, WindowEstimate, e_modification_step, shl_features,
+                            shl_hidden_step, sigma_min, crm_discretisation, crm_replay, leakage_step, ocm_coefficient,
                             ocm_step)
 from test_laws import STATE, _every_sample, _replay, _state_basis, _traces_equal
 
@@ -167,3 +168,36 @@ def test_concurrent_learning_forward_pairing_against_reference():
     worst = _replay(result, _state_basis(sig), step)
     assert worst < 1e-9 * max(1.0, np.max(np.abs(result.weights)))
     assert stack.size == 5
+
+
+# ---------------------------------------------------------------------------
+# single-hidden-layer network (Lewis et al. 1996; Calise & Rysdyk 1998)
+# ---------------------------------------------------------------------------
+@pytest.mark.parametrize("activation, v_modification, on", [
+    ("sigmoid", "e_modification", "error"), ("tanh", "sigma", "s"), ("sigmoid", "e_modification", "s")])
+def test_neural_network_against_reference(activation, v_modification, on):
+    from fsmrac_cli.controllers.neural import NeuralConfig, initial_hidden_weights
+
+    part = {"kind": "neural", "hidden": 4, "inputs": ["phi", "p"], "activation": activation, "gamma_v": 20.0,
+            "v_modification": v_modification, "kappa": 0.5, "on": on, "v_init": 0.5, "seed": 3}
+    gamma, sigma_e = 0.01, 1.0
+    controller = {"kind": "adaptive", "gamma": gamma, "basis": [part],
+                  "update": {"kind": "e_modification", "sigma_e": sigma_e, "on": on}}
+    result, sig, s, e = _every_sample(controller, duration=2.0)
+    v = initial_hidden_weights(NeuralConfig(**part))
+    x_all = np.column_stack([np.ones(len(s)), sig["measured_roll_angle"], sig["measured_roll_rate"]])
+    norms = []
+
+    def step(k, w, _):
+        nonlocal v
+        sg, slope, z = shl_features(v, x_all[k], activation)
+        beta = np.concatenate([[1.0], sg - slope * z])
+        size = 1.0 if v_modification == "sigma" else (abs(s[k]) if on == "s" else e[k])
+        v = shl_hidden_step(v, x_all[k], w[1:], s[k], 20.0, 0.5, size, 1e-3, activation)
+        norms.append(np.linalg.norm(v))
+        return e_modification_step(w, beta, s[k], gamma, sigma_e, 1e-3, None if on == "s" else e[k])
+
+    worst = _replay(result, np.zeros((len(s), 5)), step)   # the basis is recomputed from V in step
+    assert worst < 1e-9 * max(1.0, np.max(np.abs(result.weights)))
+    np.testing.assert_allclose(sig["hidden_weight_norm"], norms, rtol=1e-9)
+    assert abs(norms[-1] - np.linalg.norm(initial_hidden_weights(NeuralConfig(**part)))) > 1e-4   # V adapted
