@@ -131,3 +131,13 @@ def test_gp_mrac_2015_rbf_case_numbers_stated_in_the_file():
     assert result.status == "ok"
     assert result.metrics["rms_error_deg"] == pytest.approx(9.601, abs=0.002)
     assert np.linalg.norm(result.weights[-1]) == pytest.approx(7.122, abs=0.002)
+
+
+def test_yaml_key_on_is_a_string(tmp_path):
+    """YAML 1.2 booleans only: ``on:`` (the e-modification's and the network part's key) is a key,
+    not True (YAML 1.1 read on/off/yes/no as booleans)."""
+    path = tmp_path / "on.yaml"
+    path.write_text("extends: " + str(CONFIGS / "laws" / "mrac.yaml") + "\nname: on_key\n"
+                    "controller: {kind: adaptive, basis: [state], gamma: 10.0,\n"
+                    "             update: {kind: e_modification, sigma_e: 0.1, on: error}}\n")
+    assert load_scenario(path).controller.update.on == "error"

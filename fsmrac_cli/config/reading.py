@@ -42,6 +42,14 @@ class _Loader(_BaseLoader):
         return super().construct_mapping(node, deep)
 
 
+# YAML 1.2 booleans: only true / false. YAML 1.1 also reads on/off/yes/no as booleans, which
+# turned the key ``on:`` of the update rules (e-modification, dead zone) and basis parts into True.
+_Loader.yaml_implicit_resolvers = {
+    first: [(tag, regexp) for tag, regexp in resolvers if tag != "tag:yaml.org,2002:bool"]
+    for first, resolvers in _BaseLoader.yaml_implicit_resolvers.items()
+}
+_Loader.add_implicit_resolver(
+    "tag:yaml.org,2002:bool", re.compile(r"^(?:true|True|TRUE|false|False|FALSE)$"), list("tTfF"))
 _Loader.add_implicit_resolver(
     "tag:yaml.org,2002:float",
     re.compile(r"^[-+]?(?:[0-9][0-9_]*(?:\.[0-9_]*)?|\.[0-9_]+)[eE][-+]?[0-9]+$"),
