@@ -216,6 +216,13 @@ def analysis_report(scenario: Scenario, directory: Path, open_loop_angle_rad: Op
 
     report = {"design": design_summary(scenario)}
     report["open_loop"] = open_loop_analysis(scenario, open_loop_angle_rad, open_loop_rate_rad_s)
+    if _actuator_model(scenario).ideal:  # the analyses below are built on the servo's poles (2.6)
+        report["servo_analyses"] = "not applicable: actuator kind ideal has no dynamics (MFC transfer functions, " \
+                                   "sampled and linearised loops need the servo's poles)"
+        l1 = l1_analysis(scenario)
+        if l1 is not None:
+            report["l1_delay_margin"] = l1
+        return report
     mfc = frequency.mfc_frequency_analysis(scenario)
     report["mfc_frequency"] = mfc
     d, n = mfc["disturbance_to_roll_angle"], mfc["noise_to_roll_angle"]
@@ -232,6 +239,12 @@ def analysis_report(scenario: Scenario, directory: Path, open_loop_angle_rad: Op
     if l1 is not None:
         report["l1_delay_margin"] = l1
     return report
+
+
+def _actuator_model(scenario):
+    from .plant import ACTUATORS
+
+    return ACTUATORS.get(scenario.actuator.kind).build(scenario.actuator)
 
 
 def lyapunov_bounds(run: dict) -> dict:

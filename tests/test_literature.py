@@ -141,3 +141,12 @@ def test_yaml_key_on_is_a_string(tmp_path):
                     "controller: {kind: adaptive, basis: [state], gamma: 10.0,\n"
                     "             update: {kind: e_modification, sigma_e: 0.1, on: error}}\n")
     assert load_scenario(path).controller.update.on == "error"
+
+
+def test_analyze_with_an_ideal_actuator_says_what_does_not_apply(tmp_path):
+    from fsmrac_cli.api import analysis_report
+
+    report = analysis_report(make(actuator={"kind": "ideal"}, controller={"kind": "l1"}), tmp_path)
+    assert report["servo_analyses"].startswith("not applicable: actuator kind ideal has no dynamics")
+    assert set(report["l1_delay_margin"]) == {"theta_at_origin", "without_actuator"}
+    assert report["l1_delay_margin"]["without_actuator"]["delay_margin_lower_bound_s"] > 0

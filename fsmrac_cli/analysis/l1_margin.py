@@ -92,5 +92,7 @@ def l1_analysis(scenario) -> dict | None:
         return None
     theta = wing_rock_slope(prepared.plant)
     actuator = prepared.actuator
-    return {"theta_at_origin": theta, "without_actuator": law.delay_margin(theta),
-            "with_actuator": law.delay_margin(theta, (actuator.omega, actuator.zeta))}
+    out = {"theta_at_origin": theta, "without_actuator": law.delay_margin(theta)}
+    if not actuator.ideal:  # an ideal actuator: the bound without actuator is the one
+        out["with_actuator"] = law.delay_margin(theta, (actuator.omega, actuator.zeta))
+    return out
