@@ -312,3 +312,48 @@ def shl_hidden_step(v, x, w_hidden, s, gamma_v, kappa, size, dt, activation="sig
     of the hidden units (without the bias weight), ``size`` = m (|s|, |e| or 1)."""
     _, slope, _ = shl_features(v, x, activation)
     return v + dt * gamma_v * (np.outer(x, s * np.asarray(w_hidden) * slope) - kappa * size * v)
+
+
+# ---------------------------------------------------------------------------
+# L1 with projection-based adaptation (Hovakimyan & Cao 2010, chapter 2)
+# ---------------------------------------------------------------------------
+def projection_lavretsky_rate(theta, y, bound, epsilon):
+    """``Proj(theta, y)`` in Lavretsky & Gibson's form (``projection_lavretsky`` above) for a
+    vector or a scalar ``theta``."""
+    theta, y = np.atleast_1d(np.asarray(theta, float)), np.atleast_1d(np.asarray(y, float))
+    if not theta.any():
+        return y.copy()
+    return projection_lavretsky(theta, y, bound, epsilon)
+
+
+class L1ProjectionReference:
+    """The sampled L1 controller with projection-based adaptation: ``sample(x_m, r)`` returns
+    ``uc`` and advances the predictor, the estimates and the filter (everything held over ``ts``)."""
+
+    def __init__(self, am, pb, kr, ts, bandwidth, gamma, theta_max, sigma_max, epsilon, x0=(0.0, 0.0)):
+        from scipy.linalg import expm
+
+        self.e = expm(np.asarray(am) * ts)
+        self.phi = np.linalg.solve(np.asarray(am), self.e - np.eye(2))
+        self.pb, self.kr, self.ts = np.asarray(pb, float), np.asarray(kr, float), ts
+        self.a = math.exp(-bandwidth * ts)
+        self.gamma, self.theta_max, self.sigma_max, self.epsilon = gamma, theta_max, sigma_max, epsilon
+        self.xh = np.asarray(x0, float).copy()
+        self.theta, self.sigma = np.zeros(2), 0.0
+        self.yr = self.ys = 0.0
+
+    def sample(self, x_m, r):
+        x_m = np.asarray(x_m, float)
+        x_tilde = self.xh - x_m
+        eta = self.theta @ x_m + self.sigma
+        self.yr = self.a * self.yr + (1 - self.a) * self.kr[1] * r
+        self.ys = self.a * self.ys + (1 - self.a) * eta
+        uc = -self.kr @ x_m + self.yr - self.ys
+        v = self.yr - self.ys + eta
+        g = -(x_tilde @ self.pb)
+        self.theta = self.theta + self.ts * self.gamma * projection_lavretsky_rate(self.theta, g * x_m,
+                                                                                  self.theta_max, self.epsilon)
+        self.sigma = self.sigma + self.ts * self.gamma * float(
+            projection_lavretsky_rate(self.sigma, g, self.sigma_max, self.epsilon)[0])
+        self.xh = self.e @ self.xh + self.phi[:, 0] * v
+        return uc

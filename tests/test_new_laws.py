@@ -201,3 +201,41 @@ def test_neural_network_against_reference(activation, v_modification, on):
     assert worst < 1e-9 * max(1.0, np.max(np.abs(result.weights)))
     np.testing.assert_allclose(sig["hidden_weight_norm"], norms, rtol=1e-9)
     assert abs(norms[-1] - np.linalg.norm(initial_hidden_weights(NeuralConfig(**part)))) > 1e-4   # V adapted
+
+
+# ---------------------------------------------------------------------------
+# L1 with projection-based adaptation (Hovakimyan & Cao 2010, chapter 2)
+# ---------------------------------------------------------------------------
+def test_l1_projection_against_reference():
+    from reference_laws import L1ProjectionReference
+
+    config = {"kind": "l1", "adaptation": "projection", "gamma": 50.0, "theta_max": 0.05, "sigma_max": 0.05,
+              "epsilon": 0.2, "bandwidth": 30.0}
+    scenario = make(duration=2.0, plant_step=1e-3, sample_time=1e-3, output={"decimate": 1, "plots": False},
+                    controller=config, plant={"initial_roll_angle_deg": 3.0}, reference={"initial": "plant"})
+    result = simulate(scenario)
+    assert result.ok
+    sig = {k: np.asarray(v) for k, v in result.signals.items()}
+    d = result.design
+    ref = L1ProjectionReference(d["Am"], d["PB"], np.asarray(d["Kr"])[0], 1e-3, 30.0, 50.0, 0.05, 0.05, 0.2,
+                                x0=(0.0, np.radians(3.0)))
+    x_m = np.column_stack([sig["measured_roll_rate"], sig["measured_roll_angle"]])
+    uc, theta, xh = [], [], []
+    for k in range(len(x_m)):
+        uc.append(ref.sample(x_m[k], sig["command"][k]))
+        theta.append(ref.theta.copy())
+        xh.append(ref.xh.copy())
+    scale = 1e-9 * np.max(np.abs(uc))   # to 1e-9 of the signal's size (the sums round differently)
+    np.testing.assert_allclose(sig["aileron_command"], uc, rtol=0, atol=scale)
+    np.testing.assert_allclose(result.weights, theta, rtol=0, atol=1e-9 * np.max(np.abs(theta)))
+    np.testing.assert_allclose(sig["predicted_roll_rate"], np.asarray(xh)[:, 0], rtol=0,
+                               atol=1e-9 * np.max(np.abs(xh)))
+    norms = np.linalg.norm(result.weights, axis=1)
+    assert 0.045 < norms.max() < 0.05 * 1.01   # the bound acts (Euler steps may overshoot it by O(dt))
+
+
+def test_l1_projection_runs_the_challenge_like_the_piecewise_constant_form():
+    pc = simulate(make(duration=5.0, controller={"kind": "l1"}))
+    pj = simulate(make(duration=5.0, controller={"kind": "l1", "adaptation": "projection"}))
+    assert pc.ok and pj.ok
+    assert pj.metrics["rms_error_deg"] == pytest.approx(pc.metrics["rms_error_deg"], rel=0.05)

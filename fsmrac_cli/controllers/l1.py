@@ -19,7 +19,8 @@ metric ``rms_estimation_error`` compares it with ``Delta + delta_ex``.
 :func:`fsmrac_cli.analysis.l1_margin.delay_margin_bound` gives the
 time-delay-margin lower bound (``fsmrac analyze``).
 
-YAML: ``controller: {kind: l1, bandwidth: 20.0}`` (rad/s).
+YAML: ``controller: {kind: l1, bandwidth: 20.0}`` (rad/s). The projection-based form of
+Hovakimyan & Cao's chapter 2 is ``adaptation: projection`` (:mod:`.l1_projection`).
 """
 
 from __future__ import annotations
@@ -27,13 +28,14 @@ from __future__ import annotations
 from typing import Literal
 
 import numpy as np
-from pydantic import ConfigDict, Field
+from pydantic import ConfigDict, Field, PositiveFloat
 
 from ..design.linalg import expm
 from ..design.models import adaptive_reference_model, with_angle_integral, zoh_discretise
 from ..schema import ComponentConfig
 from ..simulation.blocks import Signal
 from .base import CONTROLLERS, ControllerLaw, DesignContext, LinearNominal, ReferenceModel, matrix_report
+from .l1_projection import build_l1_projection
 
 
 class L1Config(ComponentConfig):
@@ -43,7 +45,13 @@ class L1Config(ComponentConfig):
 
     kind: Literal["l1"] = "l1"
     bandwidth: float = Field(20.0, gt=0, description="rad/s, corner wc of the low-pass filter C(s)")
-    adaptation: Literal["piecewise_constant"] = "piecewise_constant"
+    adaptation: Literal["piecewise_constant", "projection"] = Field(
+        "piecewise_constant", description="piecewise constant (this module) or projection-based (.l1_projection)")
+    gamma: float = Field(1000.0, gt=0, description="projection form: adaptation rate Gamma")
+    theta_max: float = Field(5.0, gt=0, description="projection form: bound of |theta^| (1/s, 1/s^2)")
+    sigma_max: float = Field(5.0, gt=0, description="projection form: bound of |sigma^| (rad/s^2)")
+    epsilon: float = Field(0.1, gt=0, description="projection form: tolerance of the projection operator")
+    Q: tuple[PositiveFloat, PositiveFloat] = Field((1.0, 1.0), description="projection form: diag Q of Am'P + PAm = -Q")
 
 
 class L1Law(ControllerLaw):
@@ -102,7 +110,9 @@ class L1Law(ControllerLaw):
         return delay_margin_bound(self.am, theta, self.config.bandwidth, actuator)
 
 
-def build_l1(config: L1Config, context: DesignContext) -> L1Law:
+def build_l1(config: L1Config, context: DesignContext) -> ControllerLaw:
+    if config.adaptation == "projection":
+        return build_l1_projection(config, context)
     reference = adaptive_reference_model(context.reference_omega, context.reference_zeta)
     am = reference.Ar
     ts = context.sample_time
@@ -124,4 +134,5 @@ def build_l1(config: L1Config, context: DesignContext) -> L1Law:
                  context.initial_state)
 
 
-CONTROLLERS.register("l1", L1Config, build_l1, "L1 adaptive control, piecewise-constant adaptation (Cao & Hovakimyan)")
+CONTROLLERS.register("l1", L1Config, build_l1,
+                     "L1 adaptive control, piecewise-constant or projection-based adaptation (Cao & Hovakimyan)")
