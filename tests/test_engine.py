@@ -158,7 +158,7 @@ def test_editing_a_component_never_runs_stale_code_and_a_warm_run_loads_from_cac
     assert warm["rms"] == cold["rms"] and warm["file"] == cold["file"]
     assert cold["hits"] == 0 and warm["hits"] >= 1  # the second process loads numba's cache
     # an edit inside a component's compiled template: a new kernel file, a new result
-    actuator = root / "fsmrac_cli" / "plant" / "actuator.py"
+    actuator = root / "fsmrac_cli" / "plant" / "actuator_block.py"
     text = actuator.read_text()
     assert '"{w2} * ({uc} - {u})' in text
     actuator.write_text(text.replace('"{w2} * ({uc} - {u})', '"0.5 * {w2} * ({uc} - {u})'))

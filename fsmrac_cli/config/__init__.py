@@ -16,7 +16,8 @@ text names the file, the field path, the value and the fix.
 
 from ..components import COMPONENTS
 from ..errors import MAX_SHOWN, short
-from ..running.preflight import build_law, footprint, preflight, size_text
+from ..running.design import design_law
+from ..running.preflight import footprint, preflight, size_text
 from .load import load_scenario, scenario_from_dict, validate_scenario
 from .model import Bound, Expectations, LimitsConfig, OutputConfig, ReferenceConfig, Scenario, SimulationConfig
 from .overrides import apply_overrides, apply_pairs, merge, parse_override, read_resolved
@@ -25,7 +26,7 @@ from .reading import MAX_DEPTH, MAX_EXTENDS, MAX_FILE_BYTES, MAX_VALUES, decode,
 __all__ = [
     "COMPONENTS", "MAX_DEPTH", "MAX_EXTENDS", "MAX_FILE_BYTES", "MAX_SHOWN", "MAX_VALUES", "Bound", "Expectations",
     "LimitsConfig", "OutputConfig", "ReferenceConfig", "Scenario", "SimulationConfig", "apply_overrides",
-    "apply_pairs", "build_law", "decode", "footprint", "load_scenario", "merge", "parse_override", "parse_yaml",
+    "apply_pairs", "decode", "design_law", "footprint", "load_scenario", "merge", "parse_override", "parse_yaml",
     "preflight", "read_resolved", "read_text", "read_yaml", "scenario_from_dict", "short", "size_text",
     "validate_scenario",
 ]

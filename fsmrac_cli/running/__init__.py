@@ -1,10 +1,11 @@
 """Running a scenario, one floor above the loop (:mod:`fsmrac_cli.simulation`) and the
-components: the checks before a run and the law's design (:mod:`.preflight`), building
+components: the law's design, once (:mod:`.design`), the checks before a run (:mod:`.preflight`), building
 and running the loop (:mod:`.runner`) and its result as plain data (:mod:`.result`).
 Storage and plotting, one floor up, read results; nothing here writes or draws.
 """
 
 from .result import SimulationResult
-from .runner import Prepared, design_law, prepare, simulate, simulate_batch
+from .design import design_law
+from .runner import Prepared, prepare, simulate, simulate_batch
 
 __all__ = ["Prepared", "SimulationResult", "design_law", "prepare", "simulate", "simulate_batch"]

@@ -4,29 +4,13 @@ will need (:func:`footprint`)."""
 
 from __future__ import annotations
 
-import functools
 import math
 from pathlib import Path
 
 from ..components import COMPONENTS
-from ..controllers import CONTROLLERS, DesignContext
 from ..errors import MAX_SHOWN
-from ..plant import ACTUATORS
 from ..simulation.recorded import SIGNALS
-
-
-def build_law(scenario):
-    """The controller law of ``scenario`` (design only: nothing tabulated, nothing drawn).
-    Cached on what it depends on: a sweep over seeds designs each controller once."""
-    return _design(scenario.controller, scenario.actuator, scenario.reference, scenario.sample_time,
-                   scenario.plant_step)
-
-
-@functools.lru_cache(maxsize=256)
-def _design(controller, actuator_config, reference, sample_time: float, plant_step: float):
-    actuator = ACTUATORS.get(actuator_config.kind).build(actuator_config)
-    context = DesignContext(actuator, reference.omega, reference.zeta, sample_time, plant_step)
-    return CONTROLLERS.get(controller.kind).build(controller, context)
+from .design import design_law
 
 
 def _finite(value) -> bool:
@@ -47,7 +31,7 @@ def footprint(scenario, law=None) -> dict:
     ``rows x columns`` float64 traces (kept in memory, then written), plus every
     table a component draws before the run (three copies: draw, filter, scale).
     """
-    law = law if law is not None else build_law(scenario)
+    law = law if law is not None else design_law(scenario)
     steps = scenario.duration / scenario.plant_step
     traces = getattr(scenario.output, "traces", "all") != "none"  # none: metrics and status only
     rows = math.floor(steps / scenario.output.decimate) + 1 if traces else 1
@@ -85,7 +69,7 @@ def preflight(scenario, source: Path) -> list[str]:
     try:
         with warnings.catch_warnings(), np.errstate(all="ignore"):
             warnings.simplefilter("ignore")
-            law = build_law(scenario)
+            law = design_law(scenario)
     except (ValueError, ArithmeticError, ImportError) as exc:  # LinAlgError is a ValueError
         message = str(exc) if len(str(exc)) <= 2 * MAX_SHOWN else str(exc)[: 2 * MAX_SHOWN] + "..."
         return [f"{source}: controller, reference, actuator: the controller design fails for these values "

@@ -18,13 +18,14 @@ from typing import Callable, Optional, Sequence
 
 import numpy as np
 
-from ..controllers import CONTROLLERS, ControllerLaw, DesignContext
+from ..controllers import ControllerLaw
 from ..plant import ACTUATORS, PLANTS, ActuatorModel, PlantModel
 from ..signals import COMMANDS, DISTURBANCES, NOISES, Command, ExternalDisturbance, NoiseModel
 from ..simulation import engine
 from ..simulation.delay import delay_steps, sensor_block
 from ..simulation.metrics import ACCUMULATORS, metrics_from
-from ..simulation.standard import DisturbanceBlock, LimitsBlock, MetricsBlock
+from ..simulation.standard import LimitsBlock, MetricsBlock
+from .design import design_law
 from .result import SimulationResult
 
 #: Controller samples per kernel call. Fixed: part of what makes traces reproducible.
@@ -48,7 +49,7 @@ class Prepared:
         return [
             ("plant", self.plant.kernel_block()),
             ("act", self.actuator.kernel_block()),
-            ("dist", DisturbanceBlock(self.disturbance)),
+            ("dist", self.disturbance.kernel_block()),
             ("sens", sensor_block(self.noise, self.scenario, self.plant.initial_state)),
             ("ref", self.law.reference),
             ("ctl", self.law.kernel_block()),
@@ -67,8 +68,6 @@ def prepare(scenario) -> Prepared:
     command_delay = delay_steps(scenario.delay.command, scenario.plant_step)
     if command_delay:
         actuator = replace(actuator, command_delay_steps=command_delay)
-    context = DesignContext(actuator, scenario.reference.omega, scenario.reference.zeta,
-                            scenario.sample_time, scenario.plant_step)
     return Prepared(
         scenario=scenario,
         plant=_build(PLANTS, scenario.plant),
@@ -76,16 +75,8 @@ def prepare(scenario) -> Prepared:
         command=_build(COMMANDS, scenario.command),
         disturbance=_build(DISTURBANCES, scenario.disturbance).realise(scenario.duration),
         noise=_build(NOISES, scenario.noise),
-        law=_build(CONTROLLERS, scenario.controller, context),
+        law=design_law(scenario),
     )
-
-
-def design_law(scenario) -> ControllerLaw:
-    """The scenario's controller law alone (no signal drawn): for analyses and reports."""
-    actuator = _build(ACTUATORS, scenario.actuator)
-    context = DesignContext(actuator, scenario.reference.omega, scenario.reference.zeta,
-                            scenario.sample_time, scenario.plant_step)
-    return _build(CONTROLLERS, scenario.controller, context)
 
 
 def keeps_traces(scenario) -> bool:

@@ -18,6 +18,7 @@ from pydantic import Field, model_validator
 from ..registry import Registry
 from ..schema import ComponentConfig, deg
 from ..seeding import generator
+from .disturbance_block import DisturbanceBlock
 
 
 @dataclass(frozen=True)
@@ -53,6 +54,10 @@ class ExternalDisturbance:
         if self.sine_amplitude != 0.0:
             value = value + self.sine_amplitude * np.sin(self.sine_omega * t + self.sine_phase)
         return value
+
+    def kernel_block(self) -> DisturbanceBlock:
+        """The block that evaluates delta_ex(t) in the loop, at the RK4 stage times."""
+        return DisturbanceBlock(self)
 
 
 class FilteredGustConfig(ComponentConfig):
