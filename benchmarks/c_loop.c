@@ -1,6 +1,6 @@
 /* The FS-MRAC closed loop of fsmrac's kernel as a plain C loop, for the benchmark only.
  *
- * Same algorithm and order of operations as fsmrac_cli/simulation/kernel.py
+ * Same algorithm and order of operations as the kernel fsmrac_cli/simulation/engine.py generates
  * (RK4 at the plant step, control held, gust table interpolated at the stage
  * times, exact-ZOH reference model, exact-leakage update, per-harmonic rotations
  * re-anchored every 4096 samples, metric sums on every step); it records the

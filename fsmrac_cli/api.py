@@ -188,52 +188,20 @@ def sweep_footprint(spec) -> tuple[float, float]:
 
 def design_summary(scenario: Scenario) -> dict:
     """Gains and matrices of the scenario's controller, computed from the config."""
-    from .running import prepare
+    from .analysis.design_summary import design_summary as summary
 
-    prepared = prepare(scenario)
-    law = prepared.law
-    summary = {"controller": law.kind, **law.report}
-    if law.adaptive:
-        summary.update(
-            basis=list(law.basis_labels),
-            sample_time=scenario.sample_time,
-            discrete_leak_factor=law.leak_a,
-            discrete_gain=law.leak_c,
-        )
-    return summary
+    return summary(scenario)
 
 
-# ---------------------------------------------------------------------------
-# Discoverable components and the scenario schema (fsmrac list, fsmrac schema)
-# ---------------------------------------------------------------------------
 def analysis_report(scenario: Scenario, directory: Path, open_loop_angle_rad: Optional[float] = None,
                     open_loop_rate_rad_s: Optional[float] = None) -> dict:
-    """What ``fsmrac analyze`` prints: the design, the open-loop wing rock, the MFC's transfer
-    functions (with their Bode plots written to ``directory``: fig_2_5.png, fig_2_7.png), the
-    sampled and (for adaptive laws) linearised loop stability and the L1 delay margin."""
-    from .analysis import frequency, stability
-    from .analysis.l1_margin import l1_analysis
-    from .analysis.open_loop import open_loop_analysis
-    from .running import design_law
+    """What ``fsmrac analyze`` prints: every registered analysis the scenario's law offers what
+    it needs (:mod:`fsmrac_cli.analysis.registry`): the design, the open-loop wing rock, the
+    MFC's transfer functions (Bode plots written to ``directory``), the sampled and linearised
+    loop stability, the L1 delay margin."""
+    from .analysis.report import analysis_report as report
 
-    report = {"design": design_summary(scenario)}
-    report["open_loop"] = open_loop_analysis(scenario, open_loop_angle_rad, open_loop_rate_rad_s)
-    mfc = frequency.mfc_frequency_analysis(scenario)
-    report["mfc_frequency"] = mfc
-    d, n = mfc["disturbance_to_roll_angle"], mfc["noise_to_roll_angle"]
-    report["plots"] = [
-        str(frequency.bode_plot(mfc["_tf"]["disturbance"], directory / "fig_2_5.png",
-                                "disturbance to roll angle (2.38)", (d["peak_frequency_rad_s"], d["peak_magnitude_db"]))),
-        str(frequency.bode_plot(mfc["_tf"]["noise"], directory / "fig_2_7.png",
-                                "roll-rate noise to roll angle (2.46)", (n["peak_frequency_rad_s"], n["peak_magnitude_db"]))),
-    ]
-    report["mfc_sampled_loop"] = stability.mfc_sampled_analysis(scenario)
-    if design_law(scenario).adaptive:
-        report["adaptive_loop_linearised"] = stability.adaptive_loop_analysis(scenario)
-    l1 = l1_analysis(scenario)
-    if l1 is not None:
-        report["l1_delay_margin"] = l1
-    return report
+    return report(scenario, directory, open_loop_angle_rad, open_loop_rate_rad_s)
 
 
 def lyapunov_bounds(run: dict) -> dict:

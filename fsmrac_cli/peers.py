@@ -1,6 +1,6 @@
 """Honest, readable peers of the compiled kernel for the FS-MRAC / MRAC / MFC loop.
 
-Both run the same algorithm as :mod:`fsmrac_cli.simulation.kernel` (RK4 at the
+Both run the same algorithm as the generated kernel (:mod:`fsmrac_cli.simulation.engine`; RK4 at the
 plant step with the control held, exact ZOH reference model, exact-leakage
 weight update, the same pre-drawn command and noise), so their trajectories
 must agree with the kernel's to rounding:

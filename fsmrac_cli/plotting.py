@@ -22,6 +22,9 @@ from typing import Optional, Sequence
 
 import numpy as np
 
+from .controllers import CONTROLLERS
+from .quantities import component_words
+from .simulation.recorded import SIGNALS
 from .storage import atomic_path
 
 DEG = 180.0 / np.pi
@@ -62,8 +65,6 @@ def controller_color(label: str) -> str:
 
 
 def _controller_titles() -> list[str]:
-    from .controllers import CONTROLLERS
-
     return [spec.config_model.model_config.get("title") or spec.name for spec in sorted(CONTROLLERS, key=lambda s: s.name)]
 
 
@@ -157,7 +158,7 @@ def shown(name: str, info: Optional[dict] = None) -> tuple[str, float]:
     """Units a figure shows a record signal in, and the factor from its declared SI
     units (``info``: a run's ``signal_info``, else :data:`simulation.recorded.SIGNALS`)."""
     if info is None or name not in info:
-        from .simulation.recorded import SIGNALS as info
+        info = SIGNALS
     units = info[name][0] if name in info else ""
     return _SHOWN.get(units, (units, 1.0))
 
@@ -199,8 +200,6 @@ def plot_result(result, directory: Path, stem: str) -> list[Path]:
     plt = _pyplot()
     s, weights = _thin(result.signals, result.weights)
     t = s["time"]
-    from .quantities import component_words
-
     words = component_words(result.scenario.controller)
     color = controller_color(words)
     title = f"{result.scenario.name}: {words}"

@@ -20,6 +20,10 @@ import re
 from dataclasses import dataclass
 from typing import Any, Iterable, Optional
 
+from .components import COMPONENTS
+from .config import Scenario
+from .simulation.recorded import METRICS, SIGNALS
+
 #: units a description may start with ("s, fixed RK4 step"), longest first.
 _UNITS = ("rad/s^2", "rad/s", "rad", "deg/s", "deg", "Hz", "dB", "ms", "s")
 #: name suffix -> units
@@ -95,7 +99,6 @@ def field_quantity(model: type, name: str, section: str = "", key: Optional[str]
 def _section_model(scenario, section: str):
     """The config model of a top-level section of ``scenario`` (component sections
     through their registry, by the scenario's kind)."""
-    from .config import COMPONENTS, Scenario
 
     if section in COMPONENTS:
         registry = COMPONENTS[section][0]
@@ -116,7 +119,6 @@ def _section_model(scenario, section: str):
 def key_quantity(key: str, scenario=None) -> Quantity:
     """The quantity of a dotted scenario key (``"actuator.omega"``, ``"sample_time"``);
     a key the models do not declare keeps its own name."""
-    from .config import Scenario
 
     parts = key.split(".")
     try:
@@ -132,7 +134,6 @@ def key_quantity(key: str, scenario=None) -> Quantity:
 
 def signal_quantity(name: str) -> Quantity:
     """A record signal from :data:`~fsmrac_cli.simulation.recorded.SIGNALS`."""
-    from .simulation.recorded import SIGNALS
 
     units, long_name = SIGNALS[name]
     return Quantity(name, long_name, units, long_name)
@@ -140,7 +141,6 @@ def signal_quantity(name: str) -> Quantity:
 
 def metric_quantity(name: str) -> Quantity:
     """A run metric from the declared list (:data:`~fsmrac_cli.simulation.recorded.METRICS`)."""
-    from .simulation.recorded import METRICS
 
     units, long_name = METRICS.get(name, ("", name.replace("_", " ")))
     return Quantity(name, long_name, units, long_name)
@@ -158,7 +158,6 @@ def component_words(config) -> str:
 def point_words(key: str, value: Any, scenario=None, values: Iterable[float] = ()) -> str:
     """One sweep-axis value in words: a component section by its label, a number
     with its quantity (``"sample time = 1 ms"``)."""
-    from .config import COMPONENTS
 
     if key in COMPONENTS and scenario is not None:
         return component_words(getattr(scenario, key))

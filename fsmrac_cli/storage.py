@@ -35,6 +35,7 @@ import numpy as np
 from . import __version__
 from .errors import OutputError
 from .quantities import component_words
+from .simulation.recorded import METRICS
 
 
 _HOST = re.sub(r"[^A-Za-z0-9-]", "-", socket.gethostname())[:40] or "host"
@@ -160,8 +161,6 @@ def write_result(result, path: Path, attrs: Optional[dict] = None) -> Path:
 
             f.attrs["code_hash"] = result.code_hash
             f.attrs["divergence_reason"] = result.divergence_reason
-            from .simulation.recorded import METRICS
-
             if result.signals:  # output.traces: none stores metrics and status only
                 group = f.create_group("signals")
                 info = result.signal_info  # declared by the blocks of the run
@@ -197,6 +196,30 @@ def _text(value) -> str:
     return value.decode() if isinstance(value, bytes) else str(value)
 
 
+def _attrs(f) -> dict:
+    return {k: (v.decode() if isinstance(v, bytes) else v) for k, v in f.attrs.items()}
+
+
+def _metrics(f) -> dict:
+    return {k: (int(v) if isinstance(v, np.integer) else float(v)) for k, v in f["metrics"].attrs.items()}
+
+
+def read_summary(path: Path) -> dict:
+    """A run file's ``{"attrs", "metrics"}`` alone (no trace read): what a sweep row needs."""
+    import h5py
+
+    with h5py.File(path, "r") as f:
+        return {"attrs": _attrs(f), "metrics": _metrics(f)}
+
+
+def read_signals(path: Path, names) -> dict:
+    """The recorded signals ``names`` of a run file (SI units), and nothing else."""
+    import h5py
+
+    with h5py.File(path, "r") as f:
+        return {name: f["signals"][name][()] for name in names}
+
+
 def read_result(path: Path) -> dict:
     """Read a run file back: ``{"attrs", "config", "signals", "signal_info", "weights",
     "weights_info", "basis", "metrics"}`` (``signal_info``: name -> (units, long_name))."""
@@ -208,7 +231,7 @@ def read_result(path: Path) -> dict:
         info = {name: (_text(group[name].attrs.get("units", "")), _text(group[name].attrs.get("long_name", name)))
                 for name in signals}
         return {
-            "attrs": {k: (v.decode() if isinstance(v, bytes) else v) for k, v in f.attrs.items()},
+            "attrs": _attrs(f),
             "config": f["config"][()].decode() if isinstance(f["config"][()], bytes) else f["config"][()],
             "signals": signals,
             "weights": group["weights"][()] if "weights" in group else None,
@@ -216,6 +239,6 @@ def read_result(path: Path) -> dict:
             "weights_info": ((_text(group["weights"].attrs.get("units", "")),
                               _text(group["weights"].attrs.get("long_name", "weights"))) if "weights" in group else None),
             "basis": [b.decode() if isinstance(b, bytes) else str(b) for b in group["basis"][()]] if "basis" in group else [],
-            "metrics": {k: (int(v) if isinstance(v, np.integer) else float(v)) for k, v in f["metrics"].attrs.items()},
+            "metrics": _metrics(f),
         }
 

@@ -531,7 +531,7 @@ def count(cases: list[Case], work: Path, memory_gb: float = 3.0, timeout: float 
     import time
 
     from fsmrac_cli.cli import app  # noqa: F401  (import once in the parent: children fork warm)
-    from fsmrac_cli.sweep.execute import warm_kernel
+    from fsmrac_cli.parallel import warm_kernel
 
     warm_kernel()
 

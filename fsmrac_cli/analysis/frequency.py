@@ -6,6 +6,7 @@ import numpy as np
 
 from ..design.mfc import MfcDesign, design_mfc
 from ..design.transfer import TransferFunction, disturbance_to_roll_angle, noise_to_roll_angle
+from .registry import AnalysisContext, register_analysis
 
 
 def slope_db_per_decade(tf: TransferFunction, low: float, high: float) -> float:
@@ -69,3 +70,20 @@ def bode_plot(tf: TransferFunction, path, title: str, peak: tuple[float, float])
     _save(fig, path)
     plt.close(fig)
     return path
+
+
+def _sections(context: AnalysisContext) -> dict:
+    mfc = mfc_frequency_analysis(context.scenario)
+    d, n = mfc["disturbance_to_roll_angle"], mfc["noise_to_roll_angle"]
+    directory = context.directory
+    plots = [
+        str(bode_plot(mfc["_tf"]["disturbance"], directory / "fig_2_5.png",
+                      "disturbance to roll angle (2.38)", (d["peak_frequency_rad_s"], d["peak_magnitude_db"]))),
+        str(bode_plot(mfc["_tf"]["noise"], directory / "fig_2_7.png",
+                      "roll-rate noise to roll angle (2.46)", (n["peak_frequency_rad_s"], n["peak_magnitude_db"]))),
+    ]
+    return {"mfc_frequency": mfc, "plots": plots}
+
+
+register_analysis("mfc_frequency", _sections, order=30,
+                  summary="MFC disturbance (2.38) and noise (2.46) transfer functions, Bode plots (Figures 2.5, 2.7)")

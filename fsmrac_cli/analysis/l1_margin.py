@@ -5,6 +5,7 @@ wing-rock slope at the origin put into the bound of :mod:`fsmrac_cli.design.l1_m
 from __future__ import annotations
 
 from ..running.runner import prepare
+from .registry import AnalysisContext, register_analysis
 
 
 def wing_rock_slope(plant, step: float = 1e-6) -> list[float]:
@@ -16,12 +17,21 @@ def wing_rock_slope(plant, step: float = 1e-6) -> list[float]:
 
 
 def l1_analysis(scenario) -> dict | None:
-    """The delay-margin lower bound of the scenario's controller if it offers one (``delay_margin``), else None."""
+    """The delay-margin lower bound of the scenario's controller if it offers one (capability
+    ``delay_margin``), else None."""
     prepared = prepare(scenario)
     law = prepared.law
-    if not hasattr(law, "delay_margin"):
+    if "delay_margin" not in law.capabilities():
         return None
     theta = wing_rock_slope(prepared.plant)
     actuator = prepared.actuator
     return {"theta_at_origin": theta, "without_actuator": law.delay_margin(theta),
             "with_actuator": law.delay_margin(theta, (actuator.omega, actuator.zeta))}
+
+
+def _section(context: AnalysisContext) -> dict:
+    return {"l1_delay_margin": l1_analysis(context.scenario)}
+
+
+register_analysis("l1_delay_margin", _section, needs="delay_margin", order=60,
+                  summary="time-delay-margin lower bound of the L1 reference system")

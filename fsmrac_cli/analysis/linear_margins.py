@@ -33,6 +33,7 @@ from typing import Callable
 import numpy as np
 
 from ..design.linalg import expm
+from ..running import design_law
 from .frequency import mfc_design_for
 from .stability import adaptive_loop, largest_stable_sample_time
 
@@ -186,8 +187,6 @@ def _zoh_stable(a, b, c, sample_time: float) -> bool:
 
 def linear_predictions(scenario) -> dict:
     """Predicted margins, keyed as :func:`fsmrac_cli.analysis.margins.margin_specs` names them."""
-    from ..running import design_law
-
     law = design_law(scenario)
     out: dict = {}
     w0, z0 = scenario.actuator.omega, scenario.actuator.zeta

@@ -33,6 +33,7 @@ from typing import Callable, Optional
 import numpy as np
 
 from ..markdown import table_lines
+from ..parallel import process_pool
 
 #: default acceptance: RMS error at most twice the nominal run's
 RMS_FACTOR = 2.0
@@ -130,14 +131,7 @@ class _Pool:
         self.workers = workers
         self.pool = None
         if workers > 1:
-            import multiprocessing
-            from concurrent.futures import ProcessPoolExecutor
-
-            from ..sweep.execute import _worker_init
-
-            method = "fork" if "fork" in multiprocessing.get_all_start_methods() else "spawn"
-            self.pool = ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context(method),
-                                            initializer=_worker_init)
+            self.pool = process_pool(workers)
 
     def map(self, jobs: list) -> list[dict]:
         if self.pool is None:

@@ -28,6 +28,8 @@ from dataclasses import asdict, dataclass
 import numpy as np
 from numba import njit
 
+from .registry import AnalysisContext, register_analysis
+
 #: Default initial state when the scenario starts at the origin (an equilibrium of
 #: every bias-free model): phi0 = 0.1 rad, p0 = 0 (LITERATURE.md §1).
 DEFAULT_INITIAL_ROLL_ANGLE = 0.1
@@ -233,3 +235,11 @@ def open_loop_analysis(scenario, initial_roll_angle=None, initial_roll_rate=None
         phi0, source = DEFAULT_INITIAL_ROLL_ANGLE, "default (the scenario starts at the origin, an equilibrium)"
     result = open_loop(f, params, phi0, p0, **options)
     return {"initial_state_from": source, **result.to_dict(), "origin": origin_linearisation(f, params)}
+
+
+def _section(context: AnalysisContext) -> dict:
+    return {"open_loop": open_loop_analysis(context.scenario, context.options.get("open_loop_angle_rad"),
+                                            context.options.get("open_loop_rate_rad_s"))}
+
+
+register_analysis("open_loop", _section, order=20, summary="the plant's open-loop wing rock, aileron at zero")

@@ -68,9 +68,7 @@ def fitted_amplitude(t: np.ndarray, y: np.ndarray, omega: float, cycles: int) ->
 def run_rejection(scenario, out: Path, workers=None, progress=None, frequencies=FREQUENCIES,
                   amplitudes=AMPLITUDES) -> list[dict]:
     """Run the study into ``out/runs`` and return one row per (frequency, amplitude)."""
-    import h5py
-
-    from ..storage import check_writable
+    from ..storage import check_writable, read_signals
 
     check_writable(out / "runs")
     cases = rejection_scenarios(scenario, frequencies, amplitudes)
@@ -86,8 +84,8 @@ def run_rejection(scenario, out: Path, workers=None, progress=None, frequencies=
         _, cycles, _ = plan(omega, scenario.plant_step)
         amplitude_out = math.nan
         if row["status"] == "ok":
-            with h5py.File(path, "r") as f:
-                amplitude_out = fitted_amplitude(f["signals/time"][()], f["signals/roll_angle"][()], omega, cycles)
+            traces = read_signals(path, ("time", "roll_angle"))
+            amplitude_out = fitted_amplitude(traces["time"], traces["roll_angle"], omega, cycles)
         ratio_db = 20 * math.log10(amplitude_out / amplitude) if amplitude_out > 0 else math.nan
         analytic = float(tf.magnitude_db([omega])[0])
         rows.append({"omega": omega, "amplitude": amplitude, "status": row["status"],

@@ -22,7 +22,9 @@ import numpy as np
 from ..design.lyapunov import lyapunov_p
 from ..design.linalg import expm
 from ..design.models import B_RIGID, adaptive_reference_model, plant_matrices
+from ..running import design_law
 from .frequency import mfc_design_for
+from .registry import AnalysisContext, register_analysis
 
 
 def sampled_mfc_poles(design, sample_time: float) -> np.ndarray:
@@ -111,8 +113,6 @@ def margins(a, b, c) -> dict:
 def adaptive_loop_analysis(scenario) -> dict:
     """Both leakage forms of the scenario's adaptive law, linearised, if the law has a
     linearisation at W = 0 (it says so: :meth:`ControllerLaw.linearisation`); else the nominal loop."""
-    from ..running import design_law
-
     law = design_law(scenario)
     linear = law.linearisation()
     out = {}
@@ -133,3 +133,16 @@ def adaptive_loop_analysis(scenario) -> dict:
         result["note"] = "W' beta(x) is bilinear: its linearisation at W = 0 vanishes; this is the nominal loop"
         out["nominal"] = result
     return out
+
+
+def _sampled(context: AnalysisContext) -> dict:
+    return {"mfc_sampled_loop": mfc_sampled_analysis(context.scenario)}
+
+
+def _linearised(context: AnalysisContext) -> dict:
+    return {"adaptive_loop_linearised": adaptive_loop_analysis(context.scenario)}
+
+
+register_analysis("mfc_sampled_loop", _sampled, order=40, summary="stability of the sampled MFC loop")
+register_analysis("adaptive_loop_linearised", _linearised, needs="adaptive", order=50,
+                  summary="margins of the adaptive loop linearised about W = 0")

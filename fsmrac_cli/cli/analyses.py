@@ -92,16 +92,6 @@ def analyze(
         print_tree(report)
 
 
-def _is_sweep_file(path: Path) -> bool:
-    import yaml
-
-    try:
-        data = yaml.safe_load(path.read_text())
-    except (OSError, yaml.YAMLError):
-        return False  # the scenario loader reports it
-    return isinstance(data, dict) and "base" in data and "grid" in data
-
-
 def _sweep_margins(file, set_, workers, rms_factor, only, out, json_, no_progress) -> None:
     from ..analysis.margins import measure_sweep_margins, plot_sweep_margins
     from ..errors import ConfigError, OutputError
@@ -163,8 +153,9 @@ def margins(
     a table, DIR/margins.json and DIR/<margin>.png against the first numeric axis."""
     from ..analysis.margins import markdown_tables, measure_margins
     from ..storage import atomic_path
+    from ..sweep.spec import is_sweep_path
 
-    if len(files) == 1 and _is_sweep_file(files[0]):
+    if len(files) == 1 and is_sweep_path(files[0]):
         _sweep_margins(files[0], set_, workers, rms_factor, only, out, json_, no_progress)
         return
     scenarios = [read_scenario(file, set_) for file in files]

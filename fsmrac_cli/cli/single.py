@@ -70,14 +70,14 @@ def validate(
     set_: SetOption = None,
 ) -> None:
     """Check scenario and sweep files without running them (every check run, design, sweep make first)."""
-    from ..config import load_scenario, read_yaml
+    from ..config import load_scenario
     from ..errors import ConfigError
-    from ..sweep.spec import is_sweep_file, load_sweep
+    from ..sweep.spec import is_sweep_path, load_sweep
 
     bad = 0
     for path in files:
         try:
-            if is_sweep_file(read_yaml(path, path)):
+            if is_sweep_path(path):
                 spec = load_sweep(path, overrides=set_)
                 typer.echo(f"ok: {path} (sweep {spec.name}: {sweep_footprint_text(spec)})")
                 continue

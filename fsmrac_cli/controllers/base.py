@@ -119,7 +119,8 @@ class ControllerLaw(Block):
     Subclasses give :meth:`parts` (e.g. a nominal part, basis parts, an update
     rule) and the code; the base holds ``uc`` and ``uad`` (held between samples,
     recorded) and the design report. Analyses ask, never compare ``kind``:
-    :attr:`adaptive`, :meth:`linearisation`, :attr:`uses_mfc_design`.
+    :meth:`capabilities` (what an analysis may need: ``adaptive``, ``mfc_design`` and
+    what a law :attr:`offers`, e.g. ``delay_margin``), :meth:`linearisation`.
     """
 
     def __init__(self, kind: str, reference: ReferenceModel, nominal: Optional[Block] = None,
@@ -134,6 +135,13 @@ class ControllerLaw(Block):
     #: the law is the chapter-2 MFC design (its transfer functions apply as they are)
     uses_mfc_design = False
     basis_labels: tuple[str, ...] = ()
+    #: further capabilities the law offers analyses (each a method or attribute it defines)
+    offers: tuple[str, ...] = ()
+
+    def capabilities(self) -> frozenset[str]:
+        """What the law offers analyses (:mod:`fsmrac_cli.analysis.registry` matches it with what each needs)."""
+        return frozenset((*(("adaptive",) if self.adaptive else ()), *(("mfc_design",) if self.uses_mfc_design else ()),
+                          *self.offers))
 
     @property
     def n_basis(self) -> int:

@@ -51,6 +51,7 @@ class L1Law(ControllerLaw):
     """The L1 controller's compiled side: predictor, piecewise-constant estimate, two filter states."""
 
     adaptive = True
+    offers = ("delay_margin",)
     basis_labels: tuple[str, ...] = ()
     leak_a = None
     leak_c = None

@@ -18,39 +18,21 @@ from __future__ import annotations
 
 import math
 import os
-import sys
 import time
-from concurrent.futures import ProcessPoolExecutor, as_completed
+from concurrent.futures import as_completed
 from concurrent.futures.process import BrokenProcessPool
 from pathlib import Path
 from typing import Callable, Optional
 
+from ..parallel import process_pool, warm_kernel
 from ..simulation.metrics import SUMMARY_METRICS as METRICS
+from ..storage import read_summary
 
 
 #: runs per worker task at most
 BATCH_RUNS = 32
 #: trace bytes (record + weights) a batch may hold in memory
 BATCH_BYTES = 128e6
-
-
-def warm_kernel(samples: Optional[list[dict]] = None) -> None:
-    """Compile (or load from numba's cache) the kernels: the default FS-MRAC loop, and for each
-    scenario dict in ``samples`` its loop alone and in a batch (a tiny run of 5 copies)."""
-    from ..config import scenario_from_dict
-    from ..running import simulate, simulate_batch
-    from ..running.runner import prepare
-
-    simulate(scenario_from_dict({"name": "warm", "duration": 0.01, "controller": {"kind": "fsmrac"},
-                                 "disturbance": {"kind": "filtered_gust"}}))
-    for data in samples or []:
-        try:
-            tiny = {**data, "duration": 10 * float(data.get("plant_step", 1e-4)),
-                    "output": {**(data.get("output") or {}), "traces": "none"}}
-            scenario = scenario_from_dict(tiny, "<warm-up>")
-            simulate_batch([prepare(scenario) for _ in range(5)])
-        except Exception:  # the real run reports any problem
-            pass
 
 
 def shape_key(data: dict) -> str:
@@ -140,9 +122,7 @@ def run_task(task: list, source: str, on_done: Optional[Callable[[str, dict], No
                 continue
             try:
                 write_result(result, Path(path), attrs={"seconds": seconds})
-                rows[key] = {"status": result.status, "diverged_at": result.diverged_at, "message": "",
-                             **{m: result.metrics.get(m, math.nan) for m in METRICS}, "seconds": seconds,
-                             "file": path}
+                rows[key] = summary_row(result.status, result.diverged_at, result.metrics, seconds, path)
             except Exception as exc:
                 rows[key] = _failed(f"{type(exc).__name__}: {exc}"[:500], path)
             if on_done:
@@ -153,80 +133,22 @@ def run_task(task: list, source: str, on_done: Optional[Callable[[str, dict], No
     return rows
 
 
-def die_with_parent(parent_pid: int) -> None:
-    """Make this process end when ``parent_pid`` does, however the parent ends (kill -9 too).
-
-    Linux: ``prctl(PR_SET_PDEATHSIG, SIGKILL)``; elsewhere a daemon thread that
-    polls the parent once a second. Either way, a parent already gone ends us now.
-    """
-    import signal
-    import threading
-
-    armed = False
-    if sys.platform.startswith("linux"):
-        try:
-            import ctypes
-
-            libc = ctypes.CDLL(None, use_errno=True)
-            armed = libc.prctl(1, signal.SIGKILL, 0, 0, 0) == 0  # 1 = PR_SET_PDEATHSIG
-        except (OSError, AttributeError):
-            armed = False
-    if os.getppid() != parent_pid:  # the parent died before the signal was armed
-        os._exit(1)
-    if not armed:
-        def watch() -> None:
-            while os.getppid() == parent_pid:
-                time.sleep(1.0)
-            os._exit(1)
-
-        threading.Thread(target=watch, name="fsmrac-parent-watch", daemon=True).start()
-
-
-def _worker_init(parent_pid: Optional[int] = None) -> None:
-    """Pool workers die with their parent, leave Ctrl-C to it (it cancels what has not
-    started and lets running runs finish their atomic writes), then load the kernel."""
-    import signal
-
-    if parent_pid is not None:
-        die_with_parent(parent_pid)
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
-    warm_kernel()
-
-
-def run_one(scenario_dict: dict, path: str, source: str) -> dict:
-    """Worker task: validate, simulate, write ``path``; never raises."""
-    from ..config import scenario_from_dict
-
-    started = time.perf_counter()
-    try:
-        from ..running import simulate
-        from ..storage import write_result
-
-        scenario = scenario_from_dict(scenario_dict, source)
-        result = simulate(scenario)
-        seconds = time.perf_counter() - started  # stored with the run: a resumed sweep reports it again
-        write_result(result, Path(path), attrs={"seconds": seconds})
-        row = {"status": result.status, "diverged_at": result.diverged_at, "message": "",
-               **{m: result.metrics.get(m, math.nan) for m in METRICS}, "seconds": seconds}
-    except Exception as exc:  # recorded, and the sweep goes on
-        row = {"status": "failed", "diverged_at": None, "message": f"{type(exc).__name__}: {exc}"[:500],
-               **{m: math.nan for m in METRICS}, "seconds": time.perf_counter() - started}
-    row["file"] = path
-    return row
+def summary_row(status: str, diverged_at: Optional[float], metrics: dict, seconds: float, file: str,
+                message: str = "") -> dict:
+    """The one form of a run's summary row: status, where it diverged, the summary
+    metrics (NaN where absent), wall seconds, the file, and a message if it failed."""
+    return {"status": status, "diverged_at": diverged_at, "message": message,
+            **{m: metrics.get(m, math.nan) for m in METRICS}, "seconds": seconds, "file": file}
 
 
 def read_row(path: Path) -> Optional[dict]:
     """The summary row of a complete run file, or None if it cannot be read."""
     try:
-        import h5py
-
-        with h5py.File(path, "r") as f:
-            attrs = f.attrs
-            diverged = float(attrs["diverged_at"])
-            metrics = dict(f["metrics"].attrs)
-            return {"status": str(attrs["status"]), "diverged_at": None if math.isnan(diverged) else diverged,
-                    "message": "", **{m: float(metrics.get(m, math.nan)) for m in METRICS},
-                    "seconds": float(attrs.get("seconds", math.nan)), "file": str(path)}
+        run = read_summary(path)
+        attrs, diverged = run["attrs"], float(run["attrs"]["diverged_at"])
+        return summary_row(str(attrs["status"]), None if math.isnan(diverged) else diverged,
+                           {m: float(v) for m, v in run["metrics"].items()}, float(attrs.get("seconds", math.nan)),
+                           str(path))
     except (OSError, KeyError, ValueError):
         return None
 
@@ -265,11 +187,7 @@ def execute(jobs: list[tuple[str, dict, str]], source: str, workers: Optional[in
                 if key not in rows:  # failed before simulating
                     done(key, row)
         return rows
-    import multiprocessing
-
-    context = multiprocessing.get_context("fork" if "fork" in multiprocessing.get_all_start_methods() else "spawn")
-    pool = ProcessPoolExecutor(max_workers=min(workers, len(tasks)), mp_context=context, initializer=_worker_init,
-                               initargs=(os.getpid(),))
+    pool = process_pool(min(workers, len(tasks)))
     try:
         futures = {pool.submit(run_task, task, source): task for task in tasks}
         for future in as_completed(futures):
@@ -291,8 +209,7 @@ def execute(jobs: list[tuple[str, dict, str]], source: str, workers: Optional[in
 
 
 def _failed(message: str, path: str) -> dict:
-    return {"status": "failed", "diverged_at": None, "message": message, **{m: math.nan for m in METRICS},
-            "seconds": 0.0, "file": path}
+    return summary_row("failed", None, {}, 0.0, path, message)
 
 
 def connect(scheduler: str, timeout: str = "10s"):

@@ -27,7 +27,7 @@ from typing import Any, Optional
 import numpy as np
 import yaml
 
-from ..config import Scenario, apply_pairs, parse_yaml, read_resolved, short, validate_scenario
+from ..config import Scenario, apply_pairs, parse_override, parse_yaml, read_resolved, read_yaml, short, validate_scenario
 from ..running.runner import run_identity
 from ..errors import ConfigError
 
@@ -274,16 +274,23 @@ def _with_seed(data: dict, seed: int) -> dict:
 
 
 def is_sweep_file(data: dict) -> bool:
-    """A sweep file has a ``base:`` key (a scenario never does)."""
+    """A sweep file has a ``base:`` key (a scenario never does): the one rule."""
     return isinstance(data, dict) and "base" in data
+
+
+def is_sweep_path(path: Path) -> bool:
+    """Whether the file at ``path`` is a sweep file (:func:`is_sweep_file`). A file that cannot
+    be read is not: the scenario loader then says why, with the same message."""
+    try:
+        return is_sweep_file(read_yaml(Path(path), Path(path)))
+    except ConfigError:
+        return False
 
 
 def load_sweep(path: Path, grid: Optional[list[str]] = None, seeds: Optional[str] = None,
                overrides: Optional[list[str]] = None, out: Optional[Path] = None,
                max_runs: Optional[int] = None) -> SweepSpec:
     """Read a sweep file, or take a scenario file as the base of command-line axes."""
-    from ..config import parse_override, read_yaml
-
     path = Path(path)
     raw = read_yaml(path, path)
     limit = max_runs

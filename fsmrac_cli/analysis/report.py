@@ -1,0 +1,24 @@
+"""The report of ``fsmrac analyze``: every registered analysis (:mod:`.registry`) that the
+scenario's law offers what it needs, in report order. Importing an analysis module
+registers it; a new one is imported here."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Optional
+
+from ..running import design_law
+from . import design_summary, frequency, l1_margin, open_loop, stability  # noqa: F401  (each registers its sections)
+from .registry import AnalysisContext, applicable
+
+
+def analysis_report(scenario, directory: Path, open_loop_angle_rad: Optional[float] = None,
+                    open_loop_rate_rad_s: Optional[float] = None) -> dict:
+    """The report sections of every applicable analysis; figures are written to ``directory``."""
+    law = design_law(scenario)
+    context = AnalysisContext(scenario, law, Path(directory), {"open_loop_angle_rad": open_loop_angle_rad,
+                                                             "open_loop_rate_rad_s": open_loop_rate_rad_s})
+    report: dict = {}
+    for analysis in applicable(law):
+        report.update(analysis.run(context))
+    return report
