@@ -26,7 +26,7 @@ import math
 from dataclasses import asdict, dataclass
 
 import numpy as np
-from numba import njit
+from ..caches import njit
 
 from .registry import AnalysisContext, register_analysis
 

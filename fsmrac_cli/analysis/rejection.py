@@ -38,13 +38,16 @@ def plan(omega: float, plant_step: float) -> tuple[float, int, int]:
 def rejection_scenarios(scenario, frequencies=FREQUENCIES, amplitudes=AMPLITUDES) -> list[tuple[float, float, dict]]:
     base = scenario.to_dict()
     base.pop("expect", None)
+    # no wing rock, the same control effectiveness: a preset is replaced by its L_delta alone
+    effectiveness = scenario.plant.model()[2]
     out = []
     for omega in frequencies:
         duration, _, decimate = plan(omega, scenario.plant_step)
         for amplitude in amplitudes:
             data = merge(copy.deepcopy(base), {
                 "duration": duration,
-                "plant": {"wing_rock": "none", "initial_roll_rate_deg": 0.0, "initial_roll_angle_deg": 0.0},
+                "plant": {"wing_rock": "none", "preset": None, "control_effectiveness": effectiveness,
+                          "initial_roll_rate_deg": 0.0, "initial_roll_angle_deg": 0.0},
                 "output": {"decimate": decimate, "plots": False, "dir": None},
                 "simulation": {"max_roll_angle_deg": 1.0e12, "max_roll_rate_deg_s": 1.0e12, "max_aileron_deg": 1.0e12},
             })

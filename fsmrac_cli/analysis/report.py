@@ -1,6 +1,7 @@
 """The report of ``fsmrac analyze``: every registered analysis (:mod:`.registry`) that the
 scenario's law offers what it needs, in report order. Importing an analysis module
-registers it; a new one is imported here."""
+registers it; a new one is imported here. Analyses that plug-ins register
+(:mod:`.extra`) follow, under ``analyses``."""
 
 from __future__ import annotations
 
@@ -9,6 +10,7 @@ from typing import Optional
 
 from ..running import design_law
 from . import design_summary, frequency, l1_margin, open_loop, stability  # noqa: F401  (each registers its sections)
+from .extra import run_analyses
 from .registry import AnalysisContext, applicable
 
 
@@ -21,4 +23,7 @@ def analysis_report(scenario, directory: Path, open_loop_angle_rad: Optional[flo
     report: dict = {}
     for analysis in applicable(law):
         report.update(analysis.run(context))
+    analyses = run_analyses(scenario)  # registered by plug-ins (analysis/extra.py)
+    if analyses:
+        report["analyses"] = analyses
     return report

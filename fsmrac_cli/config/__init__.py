@@ -20,7 +20,7 @@ from ..running.design import design_law
 from ..running.preflight import footprint, preflight, size_text
 from .load import load_scenario, scenario_from_dict, validate_scenario
 from .model import Bound, Expectations, LimitsConfig, OutputConfig, ReferenceConfig, Scenario, SimulationConfig
-from .overrides import apply_overrides, apply_pairs, merge, parse_override, read_resolved
+from .overrides import apply_overrides, apply_pairs, merge, parse_override, read_resolved, unset_overrides
 from .reading import MAX_DEPTH, MAX_EXTENDS, MAX_FILE_BYTES, MAX_VALUES, decode, parse_yaml, read_text, read_yaml
 
 __all__ = [
@@ -28,5 +28,5 @@ __all__ = [
     "LimitsConfig", "OutputConfig", "ReferenceConfig", "Scenario", "SimulationConfig", "apply_overrides",
     "apply_pairs", "decode", "design_law", "footprint", "load_scenario", "merge", "parse_override", "parse_yaml",
     "preflight", "read_resolved", "read_text", "read_yaml", "scenario_from_dict", "short", "size_text",
-    "validate_scenario",
+    "unset_overrides", "validate_scenario",
 ]
