@@ -27,7 +27,7 @@ from types import ModuleType
 from typing import Optional
 
 from . import controllers, plant, signals  # noqa: F401  (the package's components, registered first)
-from .analysis import extra  # noqa: F401  (the analyses registry)
+from . import extra_analyses  # noqa: F401  (the analyses registry)
 from .registry import FAMILIES, registering_as
 
 GROUP = "fsmrac.components"

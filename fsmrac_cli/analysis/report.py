@@ -8,9 +8,9 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Optional
 
+from ..extra_analyses import run_analyses
 from ..running import design_law
 from . import design_summary, frequency, l1_margin, open_loop, stability  # noqa: F401  (each registers its sections)
-from .extra import run_analyses
 from .registry import AnalysisContext, applicable
 
 
