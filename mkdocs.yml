@@ -12,8 +12,8 @@ markdown_extensions:
       permalink: true
   - tables
 # Every entry must name an existing file (mkdocs --strict fails otherwise). Pages other
-# helpers add (plugins.md, architecture.md, performance.md, laws.md, ...) go under
-# "Reference" or "Results" when they land.
+# helpers add (architecture.md, performance.md, laws.md, ...) go under "Reference" or
+# "Results" when they land.
 nav:
   - Home: index.md
   - Commands: commands.md
@@ -23,6 +23,7 @@ nav:
   - Reference:
       - What is simulated, and how: engine.md
       - Adding a component: components.md
+      - Plug-ins: plugins.md
       - Adaptive laws of the field: adaptive_laws.md
       - HDF5 layout: hdf5.md
       - Python API: api.md
