@@ -12,9 +12,8 @@ from .verdicts import PREVIOUS, Section
 
 
 def md_table(rows: list[list[str]]) -> list[str]:
-    """Header row first. (escape=False keeps REPRODUCTION.md byte-identical for now: the Figure 4.9 table's
-    "max |roll angle - 5 deg|" header splits into extra columns; to be switched on.)"""
-    return table_lines(rows[0], rows[1:], escape=False)
+    """Header row first; a ``|`` inside a cell is escaped (Figure 4.9's "max |roll angle - 5 deg|")."""
+    return table_lines(rows[0], rows[1:])
 
 
 def write_report(out: Path, sections: list[Section], seeds: list[int], quick: bool, phi: bool, seconds: float,
