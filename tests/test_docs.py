@@ -4,7 +4,10 @@ parses with the real CLI (options, types, sub-commands) and names files that exi
 
 A command example is a line of a ``sh`` block that starts with ``fsmrac`` (backslash continuations
 joined, ``# comments`` and redirections dropped, a ``for VAR in ...; do`` loop expanded), or a ``$ fsmrac``
-line of an output block. Parsing runs every option's type conversion and callback but not the command.
+line of an output block. Parsing runs every option's type conversion and callback but not the command;
+the scenario and sweep files an example names are then checked by ``fsmrac validate`` with its ``--set``
+and ``--unset`` options (validation writes nothing): exit 0, or N where the line says ``# exit N`` (an
+example of a refusal).
 """
 
 from __future__ import annotations
@@ -40,7 +43,8 @@ def shell_lines(text: str) -> list[str]:
 
 
 def command_examples(text: str) -> list[list[str]]:
-    """Each ``fsmrac`` command of the page as an argument list (without ``fsmrac``)."""
+    """Each ``fsmrac`` command of the page as an argument list (without ``fsmrac``), ending in ``#exit=N``:
+    the exit code its ``# exit N`` comment announces (0 without one)."""
     examples, loop = [], None
     for line in shell_lines(text):
         line = line.strip()
@@ -57,6 +61,8 @@ def command_examples(text: str) -> list[list[str]]:
         for stop in (">", "2>", "2>&1", "|", "&&", ";"):
             if stop in words:
                 words = words[:words.index(stop)]
+        exit_code = re.search(r"#\s*exit (\d)", line)
+        words.append(f"#exit={exit_code.group(1) if exit_code else 0}")
         values = loop[1] if loop and any(f"${loop[0]}" in w for w in words) else [None]
         for value in values:
             examples.append([w.replace(f"${loop[0]}", value) if value else w for w in words[1:]])
@@ -84,7 +90,13 @@ def _named_files(argv: list[str]) -> list[str]:
     return [a for a in argv if re.fullmatch(r"[\w./*-]+\.(yaml|h5)", a) and not a.startswith(WRITTEN)]
 
 
-EXAMPLES = [(page.name, argv) for page in PAGES for argv in command_examples(page.read_text())]
+def _split(argv: list[str]) -> tuple[list[str], int]:
+    """An example's arguments and the exit code its ``# exit N`` comment announces (default 0)."""
+    return argv[:-1], int(argv[-1].removeprefix("#exit="))
+
+
+EXAMPLES = [(page.name, _split(argv)[0]) for page in PAGES for argv in command_examples(page.read_text())]
+EXIT_CODES = {tuple(_split(argv)[0]): _split(argv)[1] for page in PAGES for argv in command_examples(page.read_text())}
 
 
 def test_the_pages_have_command_examples():
@@ -105,6 +117,36 @@ def test_command_example_parses_and_names_existing_files(page, argv, monkeypatch
         assert glob.glob(name), f"{page}: `fsmrac {' '.join(argv)}` names {name}, which is not in the checkout"
 
 
+#: commands whose FILE arguments are scenario or sweep files that `fsmrac validate` checks
+SCENARIO_COMMANDS = {"run", "validate", "design", "analyze", "margins", "rejection", "sweep", "batch"}
+
+
+def validate_argv(argv: list[str]) -> list[str]:
+    """``fsmrac validate`` of an example's scenario files with its ``--set`` / ``--unset`` options."""
+    out = ["validate"]
+    words = iter(argv[1:])
+    for word in words:
+        if word in ("--set", "--unset"):
+            out += [word, next(words)]
+        elif re.fullmatch(r"[\w./*-]+\.yaml", word):
+            out += sorted(glob.glob(word))
+    return out
+
+
+VALIDATED = sorted({(tuple(validate_argv(argv)), EXIT_CODES[tuple(argv)]) for _, argv in EXAMPLES
+                    if argv[0] in SCENARIO_COMMANDS and len(validate_argv(argv)) > 1})
+
+
+@pytest.mark.parametrize("argv, code", VALIDATED, ids=[" ".join(a)[:70] for a, _ in VALIDATED])
+def test_scenario_examples_validate(argv, code, monkeypatch):
+    """Exit 0, or the code the example's ``# exit N`` comment announces (an example of a refusal)."""
+    from typer.testing import CliRunner
+
+    monkeypatch.chdir(ROOT)
+    result = CliRunner().invoke(app, list(argv))
+    assert result.exit_code == code, result.output
+
+
 def test_a_wrong_example_would_fail():
     with pytest.raises(Exception, match="No such option: --no-such-option"):
         parse(["run", "configs/challenge.yaml", "--no-such-option"])
@@ -113,9 +155,12 @@ def test_a_wrong_example_would_fail():
     with pytest.raises(Exception, match="Input should be a valid integer"):
         parse(["sweep", "configs/challenge.yaml", "--workers", "many"])
     assert parse(["fourier", "--window", "20"])[-1] == ("fourier", {"window": 20.0, "out": Path("results/fourier"), "json_": False})
-    assert command_examples("```sh\nfor f in a b; do\n  fsmrac run configs/$f.yaml --out x  # c\ndone\n```\n"
+    assert command_examples("```sh\nfor f in a b; do\n  fsmrac run configs/$f.yaml --out x  # exit 1\ndone\n```\n"
                             "```\n$ fsmrac list actuator\nactuator:\n```\n") == [
-        ["run", "configs/a.yaml", "--out", "x"], ["run", "configs/b.yaml", "--out", "x"], ["list", "actuator"]]
+        ["run", "configs/a.yaml", "--out", "x", "#exit=1"], ["run", "configs/b.yaml", "--out", "x", "#exit=1"],
+        ["list", "actuator", "#exit=0"]]
+    assert validate_argv(["sweep", "configs/challenge.yaml", "--grid", "sample_time=1e-4,1e-3", "--set", "a=1",
+                          "--workers", "2"]) == ["validate", "configs/challenge.yaml", "--set", "a=1"]
 
 
 def test_readme_links_point_into_the_checkout():
