@@ -19,7 +19,7 @@ from fsmrac_cli.cli import app
 from fsmrac_cli.config import load_scenario
 from fsmrac_cli.errors import ConfigError
 from fsmrac_cli.plant.delta_wing import evaluate_terms
-from fsmrac_cli.simulation import prepare, simulate, simulate_batch
+from fsmrac_cli.simulation import engine, generator, prepare, simulate, simulate_batch
 
 import toy_laws
 from conftest import CONFIGS, QUIET, ROOT, make
@@ -107,18 +107,37 @@ def test_unknown_basis_part_is_a_config_error():
 
 
 # -- batches --------------------------------------------------------------------------
-def test_batch_equals_alone_bit_for_bit_with_a_run_diverging_inside():
-    """Six runs: one group of four lanes and two runs alone; run 2 diverges (4.29 as
-    written) and stops alone while the others go on."""
+def _six_runs_one_diverging():
     scenarios = [make(duration=3.0, noise={"seed": 10 + i}, disturbance={"seed": 20 + i}) for i in range(6)]
     scenarios[2] = make(duration=3.0, controller={"kind": "fsmrac", "leakage": "gamma_sigma"},
                         noise={"seed": 12}, disturbance={"seed": 22})
-    prepared = [prepare(s) for s in scenarios]
-    batch = simulate_batch(prepared)
+    return scenarios
+
+
+def test_batch_equals_alone_bit_for_bit_with_a_run_diverging_inside():
+    """Six runs in one batch; run 2 diverges (4.29 as written) and stops alone while the others go on."""
+    scenarios = _six_runs_one_diverging()
+    batch = simulate_batch([prepare(s) for s in scenarios])
     assert [r.status for r in batch] == ["ok", "ok", "diverged", "ok", "ok", "ok"]
     for alone_scenario, in_batch in zip(scenarios, batch):
         assert_same_run(simulate(alone_scenario), in_batch)
     assert batch[2].divergence_reason.startswith("|aileron|")
+
+
+def test_interleaved_lanes_equal_alone_bit_for_bit(monkeypatch, tmp_path):
+    """The generator renders lanes in lockstep (one group of four, two runs alone) with per-lane
+    guards; shipped modules use one lane only (generator.LANES), this keeps the form exact."""
+    scenarios = _six_runs_one_diverging()
+    alone = [simulate(s) for s in scenarios]
+    monkeypatch.setattr(generator, "LANES", (1, 4))
+    monkeypatch.setattr(engine, "LANES", (1, 4))
+    monkeypatch.setattr(engine, "_COMPILED", {})
+    monkeypatch.setenv("FSMRAC_KERNEL_CACHE", str(tmp_path))
+    batch = simulate_batch([prepare(s) for s in scenarios])
+    assert "def kernel_4(" in next(tmp_path.glob("fsmrac_kernel_*.py")).read_text()
+    assert [r.status for r in batch] == ["ok", "ok", "diverged", "ok", "ok", "ok"]
+    for alone_run, in_batch in zip(alone, batch):
+        assert_same_run(alone_run, in_batch)
 
 
 def test_batch_refuses_mixed_structures():
@@ -164,7 +183,7 @@ def test_editing_a_component_never_runs_stale_code_and_a_warm_run_loads_from_cac
     edited = _probe(root, cache)
     assert edited["file"] != cold["file"] and edited["rms"] != cold["rms"]
     # an edit outside any template (a helper the kernel inlines): still a new kernel
-    engine = root / "fsmrac_cli" / "simulation" / "engine.py"
+    engine = root / "fsmrac_cli" / "simulation" / "generator.py"
     text = engine.read_text()
     assert "return table[i] + (x - i) * (table[i + 1] - table[i])" in text
     engine.write_text(text.replace("return table[i] + (x - i) * (table[i + 1] - table[i])", "return table[i]"))

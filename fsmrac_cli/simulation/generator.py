@@ -1,0 +1,450 @@
+"""The code generator of the engine: lays out the blocks of a run (:class:`Layout`), renders their
+templates (:class:`Renderer`) and writes the source of the kernel module (:func:`generate`).
+
+Hashing, writing, compiling and caching the generated module: :mod:`.engine`.
+"""
+
+from __future__ import annotations
+
+import re
+import textwrap
+from dataclasses import dataclass, field
+from typing import Optional
+
+from .blocks import SLOTS, Block, Signal
+
+#: fastmath flags of the generated kernel: only FMA contraction, which is decided per expression, so
+#: the lanes of a batch and a run alone round alike ('reassoc' would let the compiler reorder sums
+#: differently in differently shaped code); never nnan/ninf: the divergence checks need NaN
+FASTMATH = {"contract"}
+
+#: engine wires usable in every template
+ENGINE_WIRES = {"h": "h", "dt": "dt", "n": "n", "k": "k", "j": "j", "r": "r", "n_begin": "n_begin", "run": "run"}
+
+#: signals the engine itself records
+ENGINE_SIGNALS = (
+    Signal("time", "s", "time", "{n} * {h}", 0),
+    Signal("command", "rad", "roll-angle command r, as sampled by the controller", "{r}", 1),
+)
+
+HELPERS = '''
+@njit(cache=True, inline="always")
+def table_value(t, table, n, step):
+    """Linear interpolation of ``table`` (``n`` valid entries, grid ``step``) at ``t``, held after the end;
+    the index computed as ExternalDisturbance.evaluate computes it (``t / step``).
+
+    Written with early returns: this shape compiles to branch-light code.
+    """
+    if n == 0:
+        return 0.0
+    x = t / step
+    i = int(x)
+    if i >= n - 1:
+        return table[n - 1]
+    return table[i] + (x - i) * (table[i + 1] - table[i])
+'''
+
+_IDENT = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
+
+
+class TemplateError(ValueError):
+    pass
+
+
+@dataclass
+class Flat:
+    """A block with its role, its parent (for ``sample_end``) and its own names."""
+
+    role: str
+    block: Block
+    depth: int
+    own: dict[str, str] = field(default_factory=dict)
+
+
+def flatten(top: list[tuple[str, Block]]) -> list[Flat]:
+    out: list[Flat] = []
+
+    def visit(role: str, block: Block, depth: int) -> None:
+        block.role = role
+        out.append(Flat(role, block, depth))
+        for i, part in enumerate(block.parts()):
+            visit(f"{role}{i}", part, depth + 1)
+
+    for role, block in top:
+        visit(role, block, 0)
+    return out
+
+
+def structure_key(flat: list[Flat], integrator: str = "rk4") -> tuple:
+    """What the generated code depends on: the integrator, block types and their ``structure()``."""
+    return (integrator,) + tuple((f.role, type(f.block).__module__, type(f.block).__qualname__, tuple(f.block.structure()))
+                 for f in flat)
+
+
+# ---------------------------------------------------------------------------
+# layout: where every name lives in the kernel's arrays
+# ---------------------------------------------------------------------------
+@dataclass
+class Layout:
+    flat: list[Flat]
+    states: list[tuple[str, Flat, str]] = field(default_factory=list)      # (local, block, name)
+    params: list[tuple[str, Flat, str]] = field(default_factory=list)
+    vstates: list[tuple[str, Flat, str]] = field(default_factory=list)
+    sparams: list[tuple[str, Flat, str]] = field(default_factory=list)
+    sints: list[tuple[str, Flat, str]] = field(default_factory=list)
+    svectors: list[tuple[str, Flat, str]] = field(default_factory=list)
+    sstates: list[tuple[str, Flat, str]] = field(default_factory=list)
+    tables: list[tuple[str, Flat, str]] = field(default_factory=list)
+    streams: list[tuple[str, Flat, str]] = field(default_factory=list)
+    wires: dict[str, str] = field(default_factory=dict)                    # wire -> local
+    outputs: dict[str, tuple[Flat, str]] = field(default_factory=dict)     # wire -> (block, template)
+    continuous: list[tuple[str, Flat, str]] = field(default_factory=list)  # (local, block, derivative)
+    signals: list[tuple[Signal, Flat]] = field(default_factory=list)
+    recorded: Optional[tuple[str, Flat]] = None                            # (local of the vector, block)
+
+    @classmethod
+    def of(cls, flat: list[Flat]) -> "Layout":
+        lay = cls(flat)
+        for f in flat:
+            b = f.block
+
+            def add(kind: list, names) -> None:
+                for name in names:
+                    local = f"{f.role}_{name}"
+                    if name in f.own:
+                        raise TemplateError(f"{type(b).__name__}: name {name!r} declared twice")
+                    f.own[name] = local
+                    kind.append((local, f, name))
+
+            add(lay.states, b.states())
+            add(lay.params, b.params())
+            add(lay.vstates, b.vector_states())
+            add(lay.sparams, b.shared_params())
+            add(lay.sints, b.shared_ints())
+            add(lay.svectors, b.shared_vectors())
+            add(lay.sstates, b.shared_states())
+            add(lay.tables, b.tables())
+            for name in b.tables():
+                f.own[f"{name}_n"] = f"{f.role}_{name}_n"
+            add(lay.streams, b.streams())
+            for name in b.locals:
+                f.own.setdefault(name, f"{f.role}_{name}")
+            for wire, name in b.provides().items():
+                if wire in lay.wires or wire in ENGINE_WIRES:
+                    raise TemplateError(f"wire {wire!r} provided twice ({type(b).__name__})")
+                if name not in f.own:
+                    raise TemplateError(f"{type(b).__name__} provides {wire!r} as unknown name {name!r}")
+                lay.wires[wire] = f.own[name]
+            for wire, template in b.outputs().items():
+                lay.outputs[wire] = (f, template)
+            for name, derivative in b.derivatives().items():
+                if name not in b.states():
+                    raise TemplateError(f"{type(b).__name__}: continuous state {name!r} is not in states()")
+                lay.continuous.append((f.own[name], f, derivative))
+            for signal in b.signals():
+                lay.signals.append((signal, f))
+            if b.recorded_vector() is not None:
+                lay.recorded = (f.own[b.recorded_vector()[0]], f)
+        engine = Flat("engine", Block(), 0)
+        lay.signals = [(s, engine) for s in ENGINE_SIGNALS] + lay.signals
+        lay.signals.sort(key=lambda item: item[0].order)
+        names = [s.name for s, _ in lay.signals]
+        if len(set(names)) != len(names):
+            raise TemplateError(f"a recorded signal name is declared twice: {names}")
+        return lay
+
+    @property
+    def signal_info(self) -> dict[str, tuple[str, str]]:
+        return {s.name: (s.units, s.long_name) for s, _ in self.signals}
+
+
+# ---------------------------------------------------------------------------
+# rendering templates
+# ---------------------------------------------------------------------------
+_STAGE_D = {1: "d_t", 2: "d_half", 3: "d_half", 4: "d_next"}
+_FIELD = re.compile(r"\{([A-Za-z_][A-Za-z0-9_]*)\}")
+
+
+class Renderer:
+    """Renders templates: own names and wires to kernel locals, per lane (``__<l>``) for per-run
+    names, at an RK4 stage (``_<stage>``) for continuous states."""
+
+    def __init__(self, lay: Layout) -> None:
+        self.lay = lay
+        self.continuous = {local for local, _, _ in lay.continuous}
+        self.shared = {local for kind in (lay.sparams, lay.sints, lay.svectors, lay.sstates) for local, _, _ in kind}
+
+    def _local(self, local: str, stage: Optional[int], lane: Optional[int]) -> str:
+        if stage is not None and stage > 1 and local in self.continuous:
+            local = f"{local}_{stage}"
+        if lane is not None and local not in self.shared:
+            local = f"{local}__{lane}"
+        return local
+
+    def name(self, f: Flat, name: str, stage: Optional[int], lane: Optional[int]) -> str:
+        lay = self.lay
+        if stage is not None and stage > 1 and name in lay.outputs:
+            owner, template = lay.outputs[name]
+            return "(" + self.render(owner, template, stage, lane) + ")"
+        if name == "d" and stage is not None:
+            return self._local(self.lay.wires[_STAGE_D[stage]], None, lane)
+        if name in f.own:
+            return self._local(f.own[name], stage, lane)
+        if name in lay.wires:
+            return self._local(lay.wires[name], stage, lane)
+        if name in lay.outputs:
+            owner, template = lay.outputs[name]
+            text = self.render(owner, template, stage, lane)
+            return text if _IDENT.match(text) else "(" + text + ")"
+        if name in ENGINE_WIRES:
+            return f"run__{lane}" if name == "run" and lane is not None else ENGINE_WIRES[name]
+        raise TemplateError(f"{type(f.block).__name__} (role {f.role}): unknown name {{{name}}} in a template; "
+                            f"known: own {sorted(f.own)}, wires {sorted(lay.wires) + sorted(lay.outputs)}")
+
+    def render(self, f: Flat, template: str, stage: Optional[int] = None, lane: Optional[int] = None) -> str:
+        text = template.replace("{{", "\0").replace("}}", "\1")
+        text = _FIELD.sub(lambda m: self.name(f, m.group(1), stage, lane), text)
+        if "{" in text or "}" in text:
+            raise TemplateError(f"{type(f.block).__name__}: malformed placeholder in {template!r}")
+        return text.replace("\0", "{").replace("\1", "}")
+
+
+def _indent(text: str, level: int) -> str:
+    return textwrap.indent(text, "    " * level) if text else ""
+
+
+#: lane counts a module is generated for: a run alone uses 1; a batch runs groups of LANES[-1].
+#: Only 1: the runs of a batch go one after the other through the scalar kernel. The interleaved
+#: 4-lane kernel (statement by statement across the lanes, never vectorised by LLVM) measured
+#: 0.83-1.08x the throughput of runs alone (issue 18) while doubling the compile time of every
+#: structure that ran a batch and adding a signature per array layout; the generator still
+#: renders any L (tests/test_kernel.py), for a vectorised kernel to come.
+LANES = (1,)
+
+
+
+# ---------------------------------------------------------------------------
+# integrators of the continuous states (uc held over the step)
+# ---------------------------------------------------------------------------
+def _rk4_step(lay: Layout, rd: "Renderer", lanes) -> str:
+    """Classic RK4 over every continuous state, statement by statement across the lanes."""
+    rk = []
+    cont = lay.continuous
+
+    def deriv(stage: int) -> None:
+        for local, f, template in cont:
+            for l in lanes:
+                rk.append(f"k{stage}_{local}__{l} = " + rd.render(f, template, stage, l))
+
+    deriv(1)
+    for stage, factor in ((2, "hh"), (3, "hh"), (4, "h")):
+        for local, _, _ in cont:
+            for l in lanes:
+                rk.append(f"{local}_{stage}__{l} = {local}__{l} + {factor} * k{stage - 1}_{local}__{l}")
+        deriv(stage)
+    for local, _, _ in cont:
+        for l in lanes:
+            v = f"{local}__{l}"
+            rk.append(f"{v} = {v} + h6 * (k1_{v} + 2.0 * k2_{v} + 2.0 * k3_{v} + k4_{v})")
+    return "\n".join(rk)
+
+
+def _euler_step(lay: Layout, rd: "Renderer", lanes) -> str:
+    """Explicit (forward) Euler at the plant step, ``x+ = x + h f(x, t)``, as the published codes
+    integrate: every derivative at the current state (stage 1, the disturbance at t), then the update."""
+    out = [f"k1_{local}__{l} = " + rd.render(f, template, 1, l) for local, f, template in lay.continuous for l in lanes]
+    out += [f"{local}__{l} = {local}__{l} + h * k1_{local}__{l}" for local, _, _ in lay.continuous for l in lanes]
+    return "\n".join(out)
+
+
+#: ``simulation.integrator`` -> generator of the step of the continuous states
+INTEGRATORS = {"rk4": _rk4_step, "euler": _euler_step}
+
+# ---------------------------------------------------------------------------
+# the generated kernel
+# ---------------------------------------------------------------------------
+def generate(lay: Layout, integrator: str = "rk4") -> str:
+    """Source of the kernel module for this layout: ``kernel_<L>`` for every L in :data:`LANES`,
+    the continuous states advanced by ``integrator`` (a key of :data:`INTEGRATORS`)."""
+    if integrator not in INTEGRATORS:
+        raise TemplateError(f"unknown integrator {integrator!r}; known: {sorted(INTEGRATORS)}")
+    for f in lay.flat:
+        unknown = set(f.block.code()) - set(SLOTS)
+        if unknown:
+            raise TemplateError(f"{type(f.block).__name__}: unknown slot(s) {sorted(unknown)}; slots: {SLOTS}")
+    header = ('"""Generated by fsmrac_cli.simulation.engine: do not edit (the file name is the hash of its\n'
+              'sources; an edit to a component gives a new file)."""\n\n'
+              "import math\n\nimport numpy as np\nfrom numba import njit\n\n"
+              f"FASTMATH = set({sorted(FASTMATH)!r})\n")
+    extra = "".join(dict.fromkeys(f.block.helpers() for f in lay.flat if f.block.helpers()))
+    source = header + HELPERS + extra + "".join(_kernel(lay, lanes, integrator) for lanes in LANES)
+    # drop the blank lines empty slots leave
+    return "\n".join(line for line in source.split("\n") if line.strip()) + "\n"
+
+
+def _kernel(lay: Layout, L: int, integrator: str) -> str:
+    rd = Renderer(lay)
+    flat = lay.flat
+    lanes = range(L)
+    nl = "\n"
+
+    def guarded(l: int, body: str) -> str:
+        """``body`` for lane ``l`` while its run is going. A run alone (L = 1) is always going where
+        a guard stands (a run that stops ends the loop before the next step), so it has none."""
+        if not body:
+            return ""
+        return body if L == 1 else f"if alive__{l}:{nl}" + _indent(body, 1)
+
+    def shared_slot(name: str) -> str:
+        return nl.join(rd.render(f, f.block.code()[name]) for f in flat if f.block.code().get(name))
+
+    def lane_slot(name: str, lane: int) -> str:
+        out = []
+        if name == "sample":
+            # sensors and controllers in block order; a block's sample_end after its parts
+            pending: list[tuple[int, Flat]] = []
+            for f in flat:
+                while pending and pending[-1][0] >= f.depth:
+                    _, parent = pending.pop()
+                    out.append(rd.render(parent, parent.block.sample_end(), None, lane))
+                code = f.block.code().get("sample", "")
+                if code:
+                    out.append(rd.render(f, code, None, lane))
+                if f.block.sample_end():
+                    pending.append((f.depth, f))
+            while pending:
+                _, parent = pending.pop()
+                out.append(rd.render(parent, parent.block.sample_end(), None, lane))
+        else:
+            for f in flat:
+                code = f.block.code().get(name, "")
+                if code:
+                    out.append(rd.render(f, code, None, lane))
+        return nl.join(t for t in out if t)
+
+    def each(name: str, guard: bool) -> str:
+        parts = []
+        for l in lanes:
+            body = lane_slot(name, l)
+            if body:
+                parts.append(guarded(l, body) if guard else body)
+        return nl.join(parts)
+
+    def per_lane(lines_of) -> str:
+        return nl.join(line for l in lanes for line in lines_of(l))
+
+    load = per_lane(lambda l: (
+        [f"run__{l} = g * {L} + {l}", f"alive__{l} = stop[run__{l}] < 0"]
+        + [f"{local}__{l} = X[run__{l}, {i}]" for i, (local, _, _) in enumerate(lay.states)]
+        + [f"{local}__{l} = P[run__{l}, {i}]" for i, (local, _, _) in enumerate(lay.params)]
+        + [f"{local}__{l} = VS[run__{l}, VSO[{i}]:VSO[{i + 1}]]" for i, (local, _, _) in enumerate(lay.vstates)]
+        + [x for i, (local, _, _) in enumerate(lay.tables)
+           for x in (f"{local}__{l} = TAB[{i}, run__{l}]", f"{local}_n__{l} = TABN[{i}, run__{l}]")]))
+    store = per_lane(lambda l: [f"X[run__{l}, {i}] = {local}__{l}" for i, (local, _, _) in enumerate(lay.states)])
+    shared = ([f"{local} = SP[{i}]" for i, (local, _, _) in enumerate(lay.sparams)]
+              + [f"{local} = SI[{i}]" for i, (local, _, _) in enumerate(lay.sints)]
+              + [f"{local} = SV[SVO[{i}]:SVO[{i + 1}]]" for i, (local, _, _) in enumerate(lay.svectors)])
+    shared_state = [f"{local} = S[SSO[{i}]:SSO[{i + 1}]]" for i, (local, _, _) in enumerate(lay.sstates)]
+    sample = nl.join(
+        guarded(l, nl.join([f"{local}__{l} = STREAM[{i}, run__{l}, j]" for i, (local, _, _) in enumerate(lay.streams)]
+                           + [lane_slot("sample", l)]))
+        for l in lanes)
+    any_alive = " or ".join(f"alive__{l}" for l in lanes)
+
+    rk4 = INTEGRATORS[integrator](lay, rd, lanes)
+
+    bounds = [(f, b) for f in flat if f.role == "lim" for b in f.block.bounds()]
+    bounds += [(f, b) for f in flat if f.role != "lim" for b in f.block.bounds()]
+    checks = []
+    for l in lanes:
+        chain = []
+        for i, (f, b) in enumerate(bounds):
+            chain.append(f"{'if' if i == 0 else 'elif'} not ({rd.render(f, b.expr, None, l)}):")
+            chain.append(f"    stop[run__{l}] = n + 1{nl}    reason[run__{l}] = {i}{nl}    alive__{l} = False")
+        checks.append(guarded(l, nl.join(chain)))
+    check = nl.join(checks)
+
+    def record_lane(l: int) -> list[str]:
+        rec = [f"record[run__{l}, row, {c}] = {rd.render(f, signal.expr, None, l)}"
+               for c, (signal, f) in enumerate(lay.signals)]
+        if lay.recorded is not None:
+            local = f"{lay.recorded[0]}__{l}"
+            rec.append(f"for i in range({local}.shape[0]):{nl}    wrecord[run__{l}, row, i] = {local}[i]")
+        rec.append(f"rows[run__{l}] = row + 1")
+        return [guarded(l, nl.join(rec))]
+    record = per_lane(record_lane)
+
+    return f'''
+@njit(cache=True, fastmath=FASTMATH)
+def kernel_{L}(n_begin, n_end, n_final, h, m, decimate, sample_begin, row_begin,
+           X, P, VS, VSO, SP, SI, SV, SVO, SS, SSO, TAB, TABN, command, STREAM,
+           record, wrecord, stop, reason, rows):
+    """Advance instants n_begin <= n < n_end of the runs not stopped, {L} in lockstep per group
+    (n_begin a multiple of m; the number of runs a multiple of {L}). Returns the next record row."""
+    dt = m * h
+    hh = 0.5 * h
+    h6 = h / 6.0
+    n_groups = X.shape[0] // {L}
+{_indent(nl.join(shared), 1)}
+    row_end = row_begin
+    S0 = SS.copy()
+    for g in range(n_groups):
+{_indent(load, 2)}
+        if not ({any_alive}):
+            continue
+        S = S0.copy()
+{_indent(nl.join(shared_state), 2)}
+        n = n_begin
+        k = n_begin // m
+        j = 0
+        r = 0.0
+{_indent(shared_slot("shared_setup"), 2)}
+{_indent(each("run_setup", False), 2)}
+        sample_count = 0
+        record_count = (decimate - n_begin % decimate) % decimate
+        row = row_begin
+        complete = False
+        dead = False
+        for n in range(n_begin, n_end):
+            sampling = sample_count == 0
+            if sampling:
+                sample_count = m
+                j = k - sample_begin
+                r = command[j]
+{_indent(shared_slot("shared_sample"), 4)}
+{_indent(sample, 4)}
+{_indent(each("instant", False), 3)}
+{_indent(each("accumulate", True), 3)}
+            if record_count == 0:
+{_indent(record, 4)}
+                record_count = decimate
+                row += 1
+            record_count -= 1
+            if n == n_final:
+                complete = True
+                break
+{_indent(each("step_pre", False), 3)}
+{_indent(rk4, 3)}
+{_indent(each("step_post", False), 3)}
+{_indent(check, 3)}
+            if sampling:
+{_indent(shared_slot("shared_sample_end"), 4)}
+                k += 1
+            sample_count -= 1
+{_indent(shared_slot("shared_step"), 3)}
+            if not ({any_alive}):
+                dead = True
+                break
+        if complete or not dead:
+            SS[:] = S
+            row_end = row
+{_indent(store, 2)}
+    return row_end
+'''
+
+
+def bound_texts(lay: Layout) -> list[str]:
+    """Divergence reasons, in the order the kernel numbers them."""
+    bounds = [b for f in lay.flat if f.role == "lim" for b in f.block.bounds()]
+    bounds += [b for f in lay.flat if f.role != "lim" for b in f.block.bounds()]
+    return [b.text for b in bounds]
