@@ -1,5 +1,5 @@
 """The Python API, and the library entry points the CLI calls (no science in
-cli.py, no printing here).
+fsmrac_cli/cli/, no printing here).
 
 For notebooks and scripts (``pip install 'fsmrac[xarray]'`` for the Datasets)::
 
@@ -18,6 +18,7 @@ from pathlib import Path
 from typing import Callable, Optional
 
 from .config import Scenario
+from .running.limits import wall_time_guard
 from .storage import check_writable
 
 
@@ -31,14 +32,18 @@ class RunOutput:
 def run_scenario(scenario: Scenario, out_dir: Optional[Path] = None, plots: Optional[bool] = None,
                  progress: Optional[Callable[[float], None]] = None) -> RunOutput:
     """Simulate ``scenario`` and write ``<dir>/<name>.h5`` (+ PNGs). Diverged runs are
-    written too, with ``status = diverged``, never as a normal result."""
-    from .simulation import simulate
+    written too, with ``status = diverged``, never as a normal result; a run that takes
+    longer than ``limits.seconds`` raises :class:`~fsmrac_cli.running.limits.WallTimeExceeded`
+    and writes nothing."""
+    from .plotting import plot_result
+    from .running import simulate
+    from .storage import write_result
 
     directory = Path(out_dir) if out_dir is not None else scenario.output_dir
     check_writable(directory)
-    result = simulate(scenario, progress=progress)
-    path = result.save(directory / f"{scenario.name}.h5")
-    pngs = result.plot(directory, scenario.name) if (scenario.output.plots if plots is None else plots) else []
+    result = simulate(scenario, progress=wall_time_guard(scenario.limits.seconds, 1, progress, scenario.name))
+    path = write_result(result, directory / f"{scenario.name}.h5")
+    pngs = plot_result(result, directory, scenario.name) if (scenario.output.plots if plots is None else plots) else []
     return RunOutput(result, path, pngs)
 
 
@@ -79,7 +84,7 @@ def to_dataset(run: dict):
     import numpy as np
     import xarray as xr
 
-    from .simulation.result import METRICS, SIGNALS
+    from .simulation.recorded import METRICS, SIGNALS
 
     signals = run.get("signals") or {}
     info = {**SIGNALS, **(run.get("signal_info") or {})}
@@ -116,13 +121,13 @@ def simulate(scenario, overrides=None, progress: Optional[Callable[[float], None
     """
     from . import __version__
     from .quantities import component_words
-    from .simulation import simulate as run
+    from .running import simulate as run
 
     if not isinstance(scenario, Scenario):
         scenario = load(scenario, overrides)
     elif overrides:
         raise ValueError("overrides apply to a scenario file; for a Scenario use scenario.model_copy(update=...)")
-    result = run(scenario, progress=progress)
+    result = run(scenario, progress=wall_time_guard(scenario.limits.seconds, 1, progress, scenario.name))
     return to_dataset({
         "signals": result.signals, "signal_info": getattr(result, "signal_info", None),
         "weights": result.weights, "weights_info": getattr(result, "weights_info", None),
@@ -164,26 +169,52 @@ def sweep(path, grid: Optional[dict] = None, seeds=None, overrides=None, out=Non
         return cube.load()
 
 
+def footprint(scenario: Scenario) -> dict:
+    """What a run of ``scenario`` will hold in memory and write, estimated before it starts
+    (:func:`fsmrac_cli.config.footprint`: steps, rows, columns, memory_bytes, file_bytes, ...)."""
+    from .running.preflight import footprint as estimate
+
+    return estimate(scenario)
+
+
+def sweep_footprint(spec) -> tuple[float, float]:
+    """``(memory_bytes of the largest run, file_bytes of all runs)`` of a sweep, before it starts.
+    Each controller is designed once (the design is cached on what it depends on)."""
+    from .running.preflight import footprint as estimate
+
+    largest, written = 0.0, 0.0
+    for run in spec.runs:
+        f = estimate(run.scenario)
+        largest, written = max(largest, f["memory_bytes"]), written + f["file_bytes"]
+    return largest, written
+
+
 def design_summary(scenario: Scenario) -> dict:
     """Gains and matrices of the scenario's controller, computed from the config."""
-    from .simulation import prepare
+    from .analysis.design_summary import design_summary as summary
 
-    prepared = prepare(scenario)
-    law = prepared.law
-    summary = {"controller": law.kind, **law.report}
-    if law.adaptive:
-        summary.update(
-            basis=list(law.basis_labels),
-            sample_time=scenario.sample_time,
-            discrete_leak_factor=law.leak_a,
-            discrete_gain=law.leak_c,
-        )
-    return summary
+    return summary(scenario)
 
 
-# ---------------------------------------------------------------------------
-# Discoverable components and the scenario schema (fsmrac list, fsmrac schema)
-# ---------------------------------------------------------------------------
+def analysis_report(scenario: Scenario, directory: Path, open_loop_angle_rad: Optional[float] = None,
+                    open_loop_rate_rad_s: Optional[float] = None) -> dict:
+    """What ``fsmrac analyze`` prints: every registered analysis the scenario's law offers what
+    it needs (:mod:`fsmrac_cli.analysis.registry`): the design, the open-loop wing rock, the
+    MFC's transfer functions (Bode plots written to ``directory``), the sampled and linearised
+    loop stability, the L1 delay margin."""
+    from .analysis.report import analysis_report as report
+
+    return report(scenario, directory, open_loop_angle_rad, open_loop_rate_rad_s)
+
+
+def lyapunov_bounds(run: dict) -> dict:
+    """The Lyapunov bounds (4.32), (4.33) of an FS-MRAC run read by :func:`~fsmrac_cli.storage.read_result`
+    (KeyError or ValueError if the run does not carry what they need)."""
+    from .analysis.bounds import lyapunov_bounds as bounds
+
+    return bounds(run)
+
+
 def _type_text(annotation) -> str:
     """``Optional[tuple[float, float]]`` -> ``"[float, float] | null"``: a type as a user writes it in YAML."""
     import typing
@@ -259,7 +290,8 @@ def families() -> list[str]:
 def components(family: Optional[str] = None) -> dict[str, list[dict]]:
     """Every registered component, by family (``plant``, ``actuator``, ``command``,
     ``disturbance``, ``noise``, ``controller`` and the parts registries add): kind,
-    title, summary, whether it is the section's default, and its keys.
+    title, summary, whether it is the section's default, where it came from
+    (``origin``: ``fsmrac``, ``plug-in DIST VERSION`` or ``module NAME``) and its keys.
 
     >>> from fsmrac_cli import api
     >>> "fsmrac" in [c["kind"] for c in api.components("controller")["controller"]]
@@ -287,6 +319,7 @@ def components(family: Optional[str] = None) -> dict[str, list[dict]]:
             continue
         out[name] = [{"kind": spec.name, "title": spec.config_model.model_config.get("title") or spec.name,
                       "summary": spec.summary, "default": bool(default and default.get("kind") == spec.name),
+                      "origin": spec.origin,
                       "keys": component_keys(spec.config_model)}
                      for spec in sorted(registry, key=lambda s: s.name)]
     return out

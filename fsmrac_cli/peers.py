@@ -1,6 +1,6 @@
 """Honest, readable peers of the compiled kernel for the FS-MRAC / MRAC / MFC loop.
 
-Both run the same algorithm as :mod:`fsmrac_cli.simulation.kernel` (RK4 at the
+Both run the same algorithm as the generated kernel (:mod:`fsmrac_cli.simulation.engine`; RK4 at the
 plant step with the control held, exact ZOH reference model, exact-leakage
 weight update, the same pre-drawn command and noise), so their trajectories
 must agree with the kernel's to rounding:
@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from fsmrac_cli.simulation.runner import CHUNK_SAMPLES
+from fsmrac_cli.running.runner import CHUNK_SAMPLES
 
 
 def _signals(prepared, n_samples):

@@ -22,6 +22,9 @@ from typing import Optional, Sequence
 
 import numpy as np
 
+from .controllers import CONTROLLERS
+from .quantities import component_words
+from .simulation.recorded import SIGNALS
 from .storage import atomic_path
 
 DEG = 180.0 / np.pi
@@ -62,12 +65,11 @@ def controller_color(label: str) -> str:
 
 
 def _controller_titles() -> list[str]:
-    from .controllers import CONTROLLERS
-
     return [spec.config_model.model_config.get("title") or spec.name for spec in sorted(CONTROLLERS, key=lambda s: s.name)]
 
 
-def _pyplot():
+def pyplot():
+    """matplotlib.pyplot on the Agg backend (files only, no window)."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -76,7 +78,8 @@ def _pyplot():
     return plt
 
 
-def _save(fig, path: Path) -> Path:
+def save_figure(fig, path: Path) -> Path:
+    """Write ``fig`` to ``path`` as PNG atomically (recorded for the figure tests)."""
     with atomic_path(path) as tmp:
         fig.savefig(tmp, format="png", dpi=110)
     if RECORDED is not None:
@@ -138,7 +141,7 @@ def plain_log_ticks(axis, values: Optional[Sequence[float]] = None, factor: floa
 MAX_POINTS = 6000
 
 
-def _thin(signals: dict, weights=None):
+def thin_signals(signals: dict, weights=None):
     """Every k-th sample so that a line has at most MAX_POINTS points."""
     n = len(signals["time"])
     stride = max(1, n // MAX_POINTS)
@@ -149,15 +152,19 @@ def _thin(signals: dict, weights=None):
     return thin, (None if weights is None else weights[index])
 
 
+#: the earlier private names, still used inside the package
+_pyplot, _save, _thin = pyplot, save_figure, thin_signals
+
+
 #: SI units of a record signal -> (shown units, factor): degrees at this edge only
 _SHOWN = {"rad": ("deg", DEG), "rad/s": ("deg/s", DEG), "rad/s^2": ("deg/s²", DEG)}
 
 
 def shown(name: str, info: Optional[dict] = None) -> tuple[str, float]:
     """Units a figure shows a record signal in, and the factor from its declared SI
-    units (``info``: a run's ``signal_info``, else :data:`simulation.result.SIGNALS`)."""
+    units (``info``: a run's ``signal_info``, else :data:`simulation.recorded.SIGNALS`)."""
     if info is None or name not in info:
-        from .simulation.result import SIGNALS as info
+        info = SIGNALS
     units = info[name][0] if name in info else ""
     return _SHOWN.get(units, (units, 1.0))
 
@@ -199,8 +206,6 @@ def plot_result(result, directory: Path, stem: str) -> list[Path]:
     plt = _pyplot()
     s, weights = _thin(result.signals, result.weights)
     t = s["time"]
-    from .quantities import component_words
-
     words = component_words(result.scenario.controller)
     color = controller_color(words)
     title = f"{result.scenario.name}: {words}"

@@ -3,8 +3,8 @@ turns declarations into axis labels, legends, file attributes and listings.
 
 Nothing here is a parallel list. The sources are
 
-* record signals and metrics: :data:`~fsmrac_cli.simulation.result.SIGNALS` and
-  :data:`~fsmrac_cli.simulation.result.METRICS` (name -> units, long name);
+* record signals and metrics: :data:`~fsmrac_cli.simulation.recorded.SIGNALS` and
+  :data:`~fsmrac_cli.simulation.recorded.METRICS` (name -> units, long name);
 * config keys: the pydantic models — the scenario's own fields and, for a
   component section, the model its registry holds for the section's ``kind``.
   A field's units are ``json_schema_extra={"units": ...}`` when declared, else
@@ -19,6 +19,10 @@ import math
 import re
 from dataclasses import dataclass
 from typing import Any, Iterable, Optional
+
+from .components import COMPONENTS
+from .config import Scenario
+from .simulation.recorded import METRICS, SIGNALS
 
 #: units a description may start with ("s, fixed RK4 step"), longest first.
 _UNITS = ("rad/s^2", "rad/s", "rad", "deg/s", "deg", "Hz", "dB", "ms", "s")
@@ -95,7 +99,6 @@ def field_quantity(model: type, name: str, section: str = "", key: Optional[str]
 def _section_model(scenario, section: str):
     """The config model of a top-level section of ``scenario`` (component sections
     through their registry, by the scenario's kind)."""
-    from .config import COMPONENTS, Scenario
 
     if section in COMPONENTS:
         registry = COMPONENTS[section][0]
@@ -116,7 +119,6 @@ def _section_model(scenario, section: str):
 def key_quantity(key: str, scenario=None) -> Quantity:
     """The quantity of a dotted scenario key (``"actuator.omega"``, ``"sample_time"``);
     a key the models do not declare keeps its own name."""
-    from .config import Scenario
 
     parts = key.split(".")
     try:
@@ -131,16 +133,14 @@ def key_quantity(key: str, scenario=None) -> Quantity:
 
 
 def signal_quantity(name: str) -> Quantity:
-    """A record signal from :data:`~fsmrac_cli.simulation.result.SIGNALS`."""
-    from .simulation.result import SIGNALS
+    """A record signal from :data:`~fsmrac_cli.simulation.recorded.SIGNALS`."""
 
     units, long_name = SIGNALS[name]
     return Quantity(name, long_name, units, long_name)
 
 
 def metric_quantity(name: str) -> Quantity:
-    """A run metric from the declared list (:data:`~fsmrac_cli.simulation.result.METRICS`)."""
-    from .simulation.result import METRICS
+    """A run metric from the declared list (:data:`~fsmrac_cli.simulation.recorded.METRICS`)."""
 
     units, long_name = METRICS.get(name, ("", name.replace("_", " ")))
     return Quantity(name, long_name, units, long_name)
@@ -158,7 +158,6 @@ def component_words(config) -> str:
 def point_words(key: str, value: Any, scenario=None, values: Iterable[float] = ()) -> str:
     """One sweep-axis value in words: a component section by its label, a number
     with its quantity (``"sample time = 1 ms"``)."""
-    from .config import COMPONENTS
 
     if key in COMPONENTS and scenario is not None:
         return component_words(getattr(scenario, key))

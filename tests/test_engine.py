@@ -19,7 +19,9 @@ from fsmrac_cli.cli import app
 from fsmrac_cli.config import load_scenario
 from fsmrac_cli.errors import ConfigError
 from fsmrac_cli.plant.delta_wing import evaluate_terms
-from fsmrac_cli.simulation import engine, generator, prepare, simulate, simulate_batch
+from fsmrac_cli.running import prepare, simulate, simulate_batch
+from fsmrac_cli.simulation import engine, generator
+from fsmrac_cli.storage import write_result
 
 import toy_laws
 from conftest import CONFIGS, QUIET, ROOT, make
@@ -149,7 +151,7 @@ def test_batch_refuses_mixed_structures():
 PROBE = textwrap.dedent("""
     import json, sys
     from fsmrac_cli.config import scenario_from_dict
-    from fsmrac_cli.simulation import runner
+    from fsmrac_cli.running import runner
     scenario = scenario_from_dict({"name": "probe", "duration": 0.5, "controller": {"kind": "mfc"},
                                    "disturbance": {"kind": "filtered_gust"}, "output": {"plots": False}})
     data = runner.run_data(runner.prepare(scenario))
@@ -176,7 +178,7 @@ def test_editing_a_component_never_runs_stale_code_and_a_warm_run_loads_from_cac
     assert warm["rms"] == cold["rms"] and warm["file"] == cold["file"]
     assert cold["hits"] == 0 and warm["hits"] >= 1  # the second process loads numba's cache
     # an edit inside a component's compiled template: a new kernel file, a new result
-    actuator = root / "fsmrac_cli" / "plant" / "actuator.py"
+    actuator = root / "fsmrac_cli" / "plant" / "actuator_block.py"
     text = actuator.read_text()
     assert '"{w2} * ({uc} - {u})' in text
     actuator.write_text(text.replace('"{w2} * ({uc} - {u})', '"0.5 * {w2} * ({uc} - {u})'))
@@ -255,7 +257,7 @@ def test_steps_is_an_integer_and_metrics_only_output(tmp_path):
     assert result.signals == {} and result.weights is None
     full = simulate(make())
     np.testing.assert_equal(result.metrics, full.metrics)
-    path = result.save(tmp_path / "m.h5")
+    path = write_result(result, tmp_path / "m.h5")
     with h5py.File(path, "r") as f:
         assert "signals" not in f and int(f["metrics"].attrs["steps"]) == 50001
 
@@ -269,7 +271,7 @@ def test_quiet_loop_with_every_shipped_law_stays_at_zero():
 
 # -- sweeps run in batches ------------------------------------------------------------
 def test_monte_carlo_sweep_runs_in_batches_and_each_file_equals_the_run_alone(tmp_path):
-    from fsmrac_cli.simulation.runner import run_identity
+    from fsmrac_cli.running.runner import run_identity
     from fsmrac_cli.storage import read_result
     from fsmrac_cli.sweep import execute
     from fsmrac_cli.sweep.run import run_sweep

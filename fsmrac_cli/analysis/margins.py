@@ -32,6 +32,9 @@ from typing import Callable, Optional
 
 import numpy as np
 
+from ..markdown import table_lines
+from ..parallel import process_pool
+
 #: default acceptance: RMS error at most twice the nominal run's
 RMS_FACTOR = 2.0
 REL_TOL = 0.02
@@ -106,7 +109,7 @@ def _effectiveness(scenario) -> float:
 def _probe(job) -> dict:
     """Worker: one run, no file written. ``job = (scenario dict, nominal dict or None)``."""
     from ..config import scenario_from_dict
-    from ..simulation import prepare, simulate
+    from ..running import prepare, simulate
 
     data, design_from = job
     try:
@@ -128,14 +131,7 @@ class _Pool:
         self.workers = workers
         self.pool = None
         if workers > 1:
-            import multiprocessing
-            from concurrent.futures import ProcessPoolExecutor
-
-            from ..sweep.execute import _worker_init
-
-            method = "fork" if "fork" in multiprocessing.get_all_start_methods() else "spawn"
-            self.pool = ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context(method),
-                                            initializer=_worker_init)
+            self.pool = process_pool(workers)
 
     def map(self, jobs: list) -> list[dict]:
         if self.pool is None:
@@ -408,14 +404,14 @@ def markdown_tables(reports: list[dict]) -> str:
         if report.get("note"):
             lines += [report["note"], ""]
             continue
-        lines += ["| margin | unit | nominal | bracket [acceptable, not] | first failure | linear prediction | method |",
-                  "|---|---|---|---|---|---|---|"]
+        rows = []
         for name, m in report["margins"].items():
             low, high = m["bracket"]
             prediction = m.get("linear_prediction") or {}
-            value = prediction.get("value")
-            lines.append(f"| {name} | {m['unit']} | {m['nominal']:.4g} | [{_cell(low)}, {_cell(high)}] | "
-                         f"{m.get('first_failure', m.get('note', ''))} | "
-                         f"{_cell(value) if prediction else '-'} | {prediction.get('method', '')} |")
+            rows.append([name, m["unit"], m["nominal"], f"[{_cell(low)}, {_cell(high)}]",
+                         m.get("first_failure", m.get("note", "")),
+                         _cell(prediction.get("value")) if prediction else "-", prediction.get("method", "")])
+        lines += table_lines(["margin", "unit", "nominal", "bracket [acceptable, not]", "first failure",
+                              "linear prediction", "method"], rows, formats={"nominal": ".4g"})
         lines.append("")
     return "\n".join(lines)

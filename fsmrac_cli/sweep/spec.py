@@ -27,8 +27,8 @@ from typing import Any, Optional
 import numpy as np
 import yaml
 
-from ..config import Scenario, apply_pairs, parse_yaml, read_resolved, short, validate_scenario
-from ..simulation.runner import run_identity
+from ..config import Scenario, apply_pairs, parse_override, parse_yaml, read_resolved, read_yaml, short, validate_scenario
+from ..running.runner import run_identity
 from ..errors import ConfigError
 
 _RANGE = re.compile(r"^\s*(logspace|linspace|range)\s*\((.*)\)\s*$")
@@ -274,18 +274,25 @@ def _with_seed(data: dict, seed: int) -> dict:
 
 
 def is_sweep_file(data: dict) -> bool:
-    """A sweep file has a ``base:`` key (a scenario never does)."""
+    """A sweep file has a ``base:`` key (a scenario never does): the one rule."""
     return isinstance(data, dict) and "base" in data
+
+
+def is_sweep_path(path: Path) -> bool:
+    """Whether the file at ``path`` is a sweep file (:func:`is_sweep_file`). A file that cannot
+    be read is not: the scenario loader then says why, with the same message."""
+    try:
+        return is_sweep_file(read_yaml(Path(path), Path(path)))
+    except ConfigError:
+        return False
 
 
 def load_sweep(path: Path, grid: Optional[list[str]] = None, seeds: Optional[str] = None,
                overrides: Optional[list[str]] = None, out: Optional[Path] = None,
                max_runs: Optional[int] = None) -> SweepSpec:
     """Read a sweep file, or take a scenario file as the base of command-line axes."""
-    from ..config import _read_yaml, parse_override
-
     path = Path(path)
-    raw = _read_yaml(path, path)
+    raw = read_yaml(path, path)
     limit = max_runs
     if limit is None and is_sweep_file(raw) and raw.get("max_runs") is not None:
         limit = raw["max_runs"]
