@@ -18,6 +18,7 @@ from pathlib import Path
 from typing import Callable, Optional
 
 from .config import Scenario
+from .running.limits import wall_time_guard
 from .storage import check_writable
 
 
@@ -31,14 +32,18 @@ class RunOutput:
 def run_scenario(scenario: Scenario, out_dir: Optional[Path] = None, plots: Optional[bool] = None,
                  progress: Optional[Callable[[float], None]] = None) -> RunOutput:
     """Simulate ``scenario`` and write ``<dir>/<name>.h5`` (+ PNGs). Diverged runs are
-    written too, with ``status = diverged``, never as a normal result."""
-    from .simulation import simulate
+    written too, with ``status = diverged``, never as a normal result; a run that takes
+    longer than ``limits.seconds`` raises :class:`~fsmrac_cli.running.limits.WallTimeExceeded`
+    and writes nothing."""
+    from .plotting import plot_result
+    from .running import simulate
+    from .storage import write_result
 
     directory = Path(out_dir) if out_dir is not None else scenario.output_dir
     check_writable(directory)
-    result = simulate(scenario, progress=progress)
-    path = result.save(directory / f"{scenario.name}.h5")
-    pngs = result.plot(directory, scenario.name) if (scenario.output.plots if plots is None else plots) else []
+    result = simulate(scenario, progress=wall_time_guard(scenario.limits.seconds, 1, progress, scenario.name))
+    path = write_result(result, directory / f"{scenario.name}.h5")
+    pngs = plot_result(result, directory, scenario.name) if (scenario.output.plots if plots is None else plots) else []
     return RunOutput(result, path, pngs)
 
 
@@ -79,7 +84,7 @@ def to_dataset(run: dict):
     import numpy as np
     import xarray as xr
 
-    from .simulation.result import METRICS, SIGNALS
+    from .simulation.recorded import METRICS, SIGNALS
 
     signals = run.get("signals") or {}
     info = {**SIGNALS, **(run.get("signal_info") or {})}
@@ -116,13 +121,13 @@ def simulate(scenario, overrides=None, progress: Optional[Callable[[float], None
     """
     from . import __version__
     from .quantities import component_words
-    from .simulation import simulate as run
+    from .running import simulate as run
 
     if not isinstance(scenario, Scenario):
         scenario = load(scenario, overrides)
     elif overrides:
         raise ValueError("overrides apply to a scenario file; for a Scenario use scenario.model_copy(update=...)")
-    result = run(scenario, progress=progress)
+    result = run(scenario, progress=wall_time_guard(scenario.limits.seconds, 1, progress, scenario.name))
     return to_dataset({
         "signals": result.signals, "signal_info": getattr(result, "signal_info", None),
         "weights": result.weights, "weights_info": getattr(result, "weights_info", None),
@@ -186,65 +191,20 @@ def sweep_footprint(spec) -> tuple[float, float]:
 
 def design_summary(scenario: Scenario) -> dict:
     """Gains and matrices of the scenario's controller, computed from the config."""
-    from .simulation import prepare
+    from .analysis.design_summary import design_summary as summary
 
-    prepared = prepare(scenario)
-    law = prepared.law
-    summary = {"controller": law.kind, **law.report}
-    if law.adaptive:
-        summary.update(
-            basis=list(law.basis_labels),
-            sample_time=scenario.sample_time,
-            discrete_leak_factor=law.leak_a,
-            discrete_gain=law.leak_c,
-        )
-    return summary
+    return summary(scenario)
 
 
-# ---------------------------------------------------------------------------
-# Discoverable components and the scenario schema (fsmrac list, fsmrac schema)
-# ---------------------------------------------------------------------------
 def analysis_report(scenario: Scenario, directory: Path, open_loop_angle_rad: Optional[float] = None,
                     open_loop_rate_rad_s: Optional[float] = None) -> dict:
-    """What ``fsmrac analyze`` prints: the design, the open-loop wing rock, the MFC's transfer
-    functions (with their Bode plots written to ``directory``: fig_2_5.png, fig_2_7.png), the
-    sampled and (for adaptive laws) linearised loop stability and the L1 delay margin."""
-    from .analysis import frequency, stability
-    from .analysis.l1_margin import l1_analysis
-    from .analysis.open_loop import open_loop_analysis
-    from .simulation import design_law
+    """What ``fsmrac analyze`` prints: every registered analysis the scenario's law offers what
+    it needs (:mod:`fsmrac_cli.analysis.registry`): the design, the open-loop wing rock, the
+    MFC's transfer functions (Bode plots written to ``directory``), the sampled and linearised
+    loop stability, the L1 delay margin."""
+    from .analysis.report import analysis_report as report
 
-    report = {"design": design_summary(scenario)}
-    report["open_loop"] = open_loop_analysis(scenario, open_loop_angle_rad, open_loop_rate_rad_s)
-    if _actuator_model(scenario).ideal:  # the analyses below are built on the servo's poles (2.6)
-        report["servo_analyses"] = "not applicable: actuator kind ideal has no dynamics (MFC transfer functions, " \
-                                   "sampled and linearised loops need the servo's poles)"
-        l1 = l1_analysis(scenario)
-        if l1 is not None:
-            report["l1_delay_margin"] = l1
-        return report
-    mfc = frequency.mfc_frequency_analysis(scenario)
-    report["mfc_frequency"] = mfc
-    d, n = mfc["disturbance_to_roll_angle"], mfc["noise_to_roll_angle"]
-    report["plots"] = [
-        str(frequency.bode_plot(mfc["_tf"]["disturbance"], directory / "fig_2_5.png",
-                                "disturbance to roll angle (2.38)", (d["peak_frequency_rad_s"], d["peak_magnitude_db"]))),
-        str(frequency.bode_plot(mfc["_tf"]["noise"], directory / "fig_2_7.png",
-                                "roll-rate noise to roll angle (2.46)", (n["peak_frequency_rad_s"], n["peak_magnitude_db"]))),
-    ]
-    report["mfc_sampled_loop"] = stability.mfc_sampled_analysis(scenario)
-    if design_law(scenario).adaptive:
-        report["adaptive_loop_linearised"] = stability.adaptive_loop_analysis(scenario)
-    l1 = l1_analysis(scenario)
-    if l1 is not None:
-        report["l1_delay_margin"] = l1
-    return report
-
-
-def _actuator_model(scenario):
-    from .plant import ACTUATORS
-
-    return ACTUATORS.get(scenario.actuator.kind).build(scenario.actuator)
+    return report(scenario, directory, open_loop_angle_rad, open_loop_rate_rad_s)
 
 
 def lyapunov_bounds(run: dict) -> dict:
@@ -330,7 +290,8 @@ def families() -> list[str]:
 def components(family: Optional[str] = None) -> dict[str, list[dict]]:
     """Every registered component, by family (``plant``, ``actuator``, ``command``,
     ``disturbance``, ``noise``, ``controller`` and the parts registries add): kind,
-    title, summary, whether it is the section's default, and its keys.
+    title, summary, whether it is the section's default, where it came from
+    (``origin``: ``fsmrac``, ``plug-in DIST VERSION`` or ``module NAME``) and its keys.
 
     >>> from fsmrac_cli import api
     >>> "fsmrac" in [c["kind"] for c in api.components("controller")["controller"]]
@@ -358,6 +319,7 @@ def components(family: Optional[str] = None) -> dict[str, list[dict]]:
             continue
         out[name] = [{"kind": spec.name, "title": spec.config_model.model_config.get("title") or spec.name,
                       "summary": spec.summary, "default": bool(default and default.get("kind") == spec.name),
+                      "origin": spec.origin,
                       "keys": component_keys(spec.config_model)}
                      for spec in sorted(registry, key=lambda s: s.name)]
     return out

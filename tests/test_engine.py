@@ -19,7 +19,9 @@ from fsmrac_cli.cli import app
 from fsmrac_cli.config import load_scenario
 from fsmrac_cli.errors import ConfigError
 from fsmrac_cli.plant.delta_wing import evaluate_terms
-from fsmrac_cli.simulation import prepare, simulate, simulate_batch
+from fsmrac_cli.running import prepare, simulate, simulate_batch
+from fsmrac_cli.simulation import engine, generator
+from fsmrac_cli.storage import write_result
 
 import toy_laws
 from conftest import CONFIGS, QUIET, ROOT, make
@@ -107,18 +109,37 @@ def test_unknown_basis_part_is_a_config_error():
 
 
 # -- batches --------------------------------------------------------------------------
-def test_batch_equals_alone_bit_for_bit_with_a_run_diverging_inside():
-    """Six runs: one group of four lanes and two runs alone; run 2 diverges (4.29 as
-    written) and stops alone while the others go on."""
+def _six_runs_one_diverging():
     scenarios = [make(duration=3.0, noise={"seed": 10 + i}, disturbance={"seed": 20 + i}) for i in range(6)]
     scenarios[2] = make(duration=3.0, controller={"kind": "fsmrac", "leakage": "gamma_sigma"},
                         noise={"seed": 12}, disturbance={"seed": 22})
-    prepared = [prepare(s) for s in scenarios]
-    batch = simulate_batch(prepared)
+    return scenarios
+
+
+def test_batch_equals_alone_bit_for_bit_with_a_run_diverging_inside():
+    """Six runs in one batch; run 2 diverges (4.29 as written) and stops alone while the others go on."""
+    scenarios = _six_runs_one_diverging()
+    batch = simulate_batch([prepare(s) for s in scenarios])
     assert [r.status for r in batch] == ["ok", "ok", "diverged", "ok", "ok", "ok"]
     for alone_scenario, in_batch in zip(scenarios, batch):
         assert_same_run(simulate(alone_scenario), in_batch)
     assert batch[2].divergence_reason.startswith("|aileron|")
+
+
+def test_interleaved_lanes_equal_alone_bit_for_bit(monkeypatch, tmp_path):
+    """The generator renders lanes in lockstep (one group of four, two runs alone) with per-lane
+    guards; shipped modules use one lane only (generator.LANES), this keeps the form exact."""
+    scenarios = _six_runs_one_diverging()
+    alone = [simulate(s) for s in scenarios]
+    monkeypatch.setattr(generator, "LANES", (1, 4))
+    monkeypatch.setattr(engine, "LANES", (1, 4))
+    monkeypatch.setattr(engine, "_COMPILED", {})
+    monkeypatch.setenv("FSMRAC_KERNEL_CACHE", str(tmp_path))
+    batch = simulate_batch([prepare(s) for s in scenarios])
+    assert "def kernel_4(" in next(tmp_path.glob("fsmrac_kernel_*.py")).read_text()
+    assert [r.status for r in batch] == ["ok", "ok", "diverged", "ok", "ok", "ok"]
+    for alone_run, in_batch in zip(alone, batch):
+        assert_same_run(alone_run, in_batch)
 
 
 def test_batch_refuses_mixed_structures():
@@ -130,7 +151,7 @@ def test_batch_refuses_mixed_structures():
 PROBE = textwrap.dedent("""
     import json, sys
     from fsmrac_cli.config import scenario_from_dict
-    from fsmrac_cli.simulation import runner
+    from fsmrac_cli.running import runner
     scenario = scenario_from_dict({"name": "probe", "duration": 0.5, "controller": {"kind": "mfc"},
                                    "disturbance": {"kind": "filtered_gust"}, "output": {"plots": False}})
     data = runner.run_data(runner.prepare(scenario))
@@ -157,14 +178,14 @@ def test_editing_a_component_never_runs_stale_code_and_a_warm_run_loads_from_cac
     assert warm["rms"] == cold["rms"] and warm["file"] == cold["file"]
     assert cold["hits"] == 0 and warm["hits"] >= 1  # the second process loads numba's cache
     # an edit inside a component's compiled template: a new kernel file, a new result
-    actuator = root / "fsmrac_cli" / "plant" / "actuator.py"
+    actuator = root / "fsmrac_cli" / "plant" / "actuator_block.py"
     text = actuator.read_text()
     assert '"{w2} * ({uc} - {u})' in text
     actuator.write_text(text.replace('"{w2} * ({uc} - {u})', '"0.5 * {w2} * ({uc} - {u})'))
     edited = _probe(root, cache)
     assert edited["file"] != cold["file"] and edited["rms"] != cold["rms"]
     # an edit outside any template (a helper the kernel inlines): still a new kernel
-    engine = root / "fsmrac_cli" / "simulation" / "engine.py"
+    engine = root / "fsmrac_cli" / "simulation" / "generator.py"
     text = engine.read_text()
     assert "return table[i] + (x - i) * (table[i + 1] - table[i])" in text
     engine.write_text(text.replace("return table[i] + (x - i) * (table[i + 1] - table[i])", "return table[i]"))
@@ -236,7 +257,7 @@ def test_steps_is_an_integer_and_metrics_only_output(tmp_path):
     assert result.signals == {} and result.weights is None
     full = simulate(make())
     np.testing.assert_equal(result.metrics, full.metrics)
-    path = result.save(tmp_path / "m.h5")
+    path = write_result(result, tmp_path / "m.h5")
     with h5py.File(path, "r") as f:
         assert "signals" not in f and int(f["metrics"].attrs["steps"]) == 50001
 
@@ -250,7 +271,7 @@ def test_quiet_loop_with_every_shipped_law_stays_at_zero():
 
 # -- sweeps run in batches ------------------------------------------------------------
 def test_monte_carlo_sweep_runs_in_batches_and_each_file_equals_the_run_alone(tmp_path):
-    from fsmrac_cli.simulation.runner import run_identity
+    from fsmrac_cli.running.runner import run_identity
     from fsmrac_cli.storage import read_result
     from fsmrac_cli.sweep import execute
     from fsmrac_cli.sweep.run import run_sweep

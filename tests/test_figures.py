@@ -9,9 +9,9 @@ import numpy as np
 import pytest
 
 from fsmrac_cli import plotting
-from fsmrac_cli.plotting import controller_color, recording
-from fsmrac_cli.simulation import simulate
-from fsmrac_cli.storage import read_result
+from fsmrac_cli.plotting import controller_color, plot_result, recording
+from fsmrac_cli.running import simulate
+from fsmrac_cli.storage import read_result, write_result
 from fsmrac_cli.sweep.plots import plot_sweep
 from fsmrac_cli.sweep.spec import Axis
 
@@ -122,7 +122,7 @@ def runs(tmp_path_factory):
         result = simulate(make(name=name, duration=4.0, controller=controller,
                                command={"kind": "step_sequence", "amplitude_deg": 5.0, "period": 4.0},
                                simulation={"max_aileron_deg": 1e12, "max_roll_rate_deg_s": 1e12}))
-        out[name] = (result, result.save(directory / f"{name}.h5"))
+        out[name] = (result, write_result(result, directory / f"{name}.h5"))
     assert out["as_written"][0].status == "diverged" and out["fs"][0].ok
     return directory, out
 
@@ -134,7 +134,7 @@ def _by_name(figures, suffix):
 def test_run_figures(runs):
     directory, out = runs
     with recording() as figures:
-        paths = out["fs"][0].plot(directory, "fs")
+        paths = plot_result(out["fs"][0], directory, "fs")
     assert [p.name for p in paths] == [f"fs_{k}.png" for k in ("roll_angle", "tracking_error", "aileron",
                                                                 "disturbance", "weights")]
     for _, fig in figures:
@@ -169,8 +169,8 @@ def test_run_figures(runs):
 def test_state_basis_weights_and_mfc_figures(runs):
     directory, out = runs
     with recording() as figures:
-        out["mrac"][0].plot(directory, "mrac")
-        out["mfc"][0].plot(directory, "mfc")
+        plot_result(out["mrac"][0], directory, "mrac")
+        plot_result(out["mfc"][0], directory, "mfc")
     for _, fig in figures:
         look(fig)
     assert len(figures) == 9  # MFC adapts nothing: no weights figure
@@ -183,7 +183,7 @@ def test_diverged_run_figures_mark_the_divergence(runs):
     directory, out = runs
     result = out["as_written"][0]
     with recording() as figures:
-        result.plot(directory, "as_written")
+        plot_result(result, directory, "as_written")
     for _, fig in figures:
         report = look(fig)
         assert f"diverged at {result.diverged_at:.3f} s" in " ".join(report["legend"])
@@ -372,13 +372,13 @@ def test_margin_figure(tmp_path):
 
 
 def test_reproduction_own_figures(runs, tmp_path):
-    from fsmrac_cli.reproduce import _reference_step, _signal_plot
+    from fsmrac_cli.reproduce.figures import reference_step, signal_plot
 
     _, out = runs
     files = [(name, read_result(out[name][1])) for name in ("fs", "mfc")]
     with recording() as figures:
-        _reference_step(tmp_path / "fig_2_2.png", make())
-        _signal_plot(files, "gust", tmp_path / "fig_4_12.png", "gusts", "gust δ_ex, equivalent aileron (deg)")
+        reference_step(tmp_path / "fig_2_2.png", make())
+        signal_plot(files, "gust", tmp_path / "fig_4_12.png", "gusts", "gust δ_ex, equivalent aileron (deg)")
     reports = [look(fig, unitless=("reference roll angle per unit command",)) for _, fig in figures]
     assert reports[1]["legend"] == ["fs", "mfc"]
 
@@ -395,32 +395,38 @@ def test_metrics_only_runs_draw_nothing_and_give_metrics(tmp_path):
     from fsmrac_cli import api
 
     result = simulate(make(duration=0.5, output={"traces": "none", "plots": False}))
-    assert result.plot(tmp_path, "none") == [] and list(tmp_path.iterdir()) == []
-    ds = api.to_dataset(read_result(result.save(tmp_path / "none.h5")))
+    assert plot_result(result, tmp_path, "none") == [] and list(tmp_path.iterdir()) == []
+    ds = api.to_dataset(read_result(write_result(result, tmp_path / "none.h5")))
     assert "time" not in ds.dims and float(ds.rms_error_deg) == result.metrics["rms_error_deg"]
 
 
-def test_law_study_figures(runs, tmp_path):
-    from fsmrac_cli.studies.laws import ACTUATOR_OMEGA, LAWS, SAMPLE_TIMES, plot_figures
+def test_law_study_figures(tmp_path):
+    import math
 
-    _, out = runs
-    laws = ["mfc", "mrac", "fsmrac", "mrac_emod"]
-    results = {}
-    for i, law in enumerate(laws):
-        name = {"mfc": "mfc", "mrac": "mrac", "fsmrac": "fs", "mrac_emod": "as_written"}[law]
-        results[law] = {
-            "step": [{"file": str(out[name][1])}],
-            "actuator": [{"point": {"actuator.omega": w}, "status": "ok" if w > 10 or i else "diverged",
-                          "rms_error_deg": 0.5 + i + 1.0 / w} for w in ACTUATOR_OMEGA],
-            "sample_time": [{"point": {"sample_time": h}, "status": "ok" if h < 0.02 else "diverged",
-                             "rms_error_deg": 0.1 * (i + 1) * (1 + 10 * h)} for h in SAMPLE_TIMES],
-        }
-    table = [{"label": LAWS[law], "monte_carlo_rms_error_deg": (0.2 * (i + 1), 0.05)} for i, law in enumerate(laws)]
+    from fsmrac_cli.studies.laws.figures import plot_matrix, plot_tradeoffs
+    from fsmrac_cli.studies.laws.protocol import Constraints
+    from fsmrac_cli.studies.laws.statistics import ranking
+
+    constraints = Constraints(delay_margin_s=0.01, rms_factor=2.0, max_command_gap_deg=5.0)
+    curves = {law: [{"point": (g,), "margin_s": 0.1 / g, "open": g == 1.0, "rms_error_deg": 1.0 / g + i,
+                     "command_gap_deg": g, "command_rate_deg_s": 100 * g, "feasible": g < 5, "chosen": g == 3.0}
+                    for g in (1.0, 3.0, 10.0)] for i, law in enumerate(("mrac", "l1"))}
+    labels = {"mrac": "MRAC (thesis)", "l1": "L1 (piecewise constant)"}
+
+    def rows(values):
+        return [{"seed": k, "status": "ok" if math.isfinite(v) else "diverged", "rms_error_deg": v}
+                for k, v in enumerate(values)]
+
+    rankings = {"challenge": ranking({"mrac": rows([1.0] * 4), "l1": rows([0.5] * 4)}, "mrac"),
+                "flight": ranking({"mrac": rows([2.0] * 4), "l1": rows([math.inf] * 4)}, "mrac")}
     with recording() as figures:
-        plot_figures(results, table, tmp_path)
-    assert sorted(p.name for p, _ in figures) == ["laws_actuator.png", "laws_monte_carlo.png", "laws_sample_time.png",
-                                                  "laws_step.png"]
-    reports = {p.name: look(fig, unitless=("law",)) for p, fig in figures}
-    assert any("diverged at" in t for t in reports["laws_step.png"]["legend"])
-    assert "✕ at the bottom: diverged (law's colour)" in reports["laws_sample_time.png"]["legend"]
-    assert reports["laws_sample_time.png"]["xlabels"] == ["sample time (ms)"]
+        plot_tradeoffs(curves, labels, constraints, tmp_path)
+        plot_matrix(rankings, labels, {"challenge": "thesis challenge (x)", "flight": "flight-realistic: y"}, tmp_path)
+    assert sorted(p.name for p, _ in figures) == ["laws_scenarios.png", "laws_tradeoff_activity.png",
+                                                  "laws_tradeoff_delay.png"]
+    reports = {p.name: look(fig, unitless=("scenario",)) for p, fig in figures}
+    assert reports["laws_tradeoff_delay.png"]["xlabels"] == ["measurement-path delay margin (ms)"]
+    assert "constraint: ≥ 10" in reports["laws_tradeoff_delay.png"]["legend"]
+    assert "constraint: ≤ 5" in reports["laws_tradeoff_activity.png"]["legend"]
+    assert {"MRAC (thesis)", "L1 (piecewise constant)", "tuned point"} <= set(reports["laws_tradeoff_delay.png"]["legend"])
+    assert "median run diverged" in reports["laws_scenarios.png"]["legend"]

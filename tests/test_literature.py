@@ -1,14 +1,62 @@
-"""The literature's own set-ups (issue 17): an ideal actuator, the reference model started
-at the plant's state, and the configs/literature/ files against their sources' numbers."""
+"""Published set-ups: the pulse command, the literature presets, an ideal actuator, the reference
+model started at the plant's state (issue 17), and configs/literature/ against their sources' numbers."""
 
 import numpy as np
 import pytest
 
-from fsmrac_cli.config import scenario_from_dict
+from fsmrac_cli.config import load_scenario, scenario_from_dict  # noqa: F401
 from fsmrac_cli.errors import ConfigError
-from fsmrac_cli.simulation import simulate
+from fsmrac_cli.plant.presets import PRESETS
+from fsmrac_cli.signals import COMMANDS
+from fsmrac_cli.running import simulate
 
-from conftest import QUIET, make
+from conftest import CONFIGS, QUIET, make
+
+
+def test_pulses_are_half_open_intervals_in_degrees():
+    scenario = make(command={"kind": "pulses", "pulses": [{"start": 15, "duration": 2, "value_deg": 90.0},
+                                                          {"start": 25, "duration": 2, "value_deg": -45.0}]})
+    command = COMMANDS.get("pulses").build(scenario.command)
+    t = np.array([0.0, 14.999, 15.0, 16.999, 17.0, 25.0, 26.999, 27.0])
+    np.testing.assert_array_equal(command.sample(t), np.radians([0, 0, 90, 90, 0, -45, -45, 0]))
+
+
+def test_a_pulse_needs_a_positive_duration():
+    with pytest.raises(ConfigError, match=r"command.pulses\[0\].duration: input should be greater than 0"):
+        make(command={"kind": "pulses", "pulses": [{"start": 1, "duration": 0, "value_deg": 1}]})
+
+
+LITERATURE = sorted((CONFIGS / "literature").glob("*.yaml"))
+
+
+def test_there_are_the_published_set_ups():
+    assert [p.stem for p in LITERATURE] == ["composite_mrac_2018", "concurrent_learning_2011",
+                                            "concurrent_learning_acc_2011", "concurrent_learning_acc_2011_cyclic",
+                                            "concurrent_learning_acc_2011_static", "gp_mrac_rbf_2015"]
+
+
+@pytest.mark.parametrize("path", LITERATURE, ids=[p.stem for p in LITERATURE])
+def test_literature_set_ups_say_what_differs_and_run(path):
+    text = path.read_text()
+    scenario = load_scenario(path, ["duration=2.0", "output.plots=false"])
+    if "extends:" not in text:   # a variant says only what it changes
+        assert "# Same:" in text and "# Differs:" in text
+        assert scenario.plant.preset in PRESETS or scenario.plant.wing_rock is not None
+    assert simulate(scenario).status == "ok"
+
+
+def test_presets_carry_their_sources_and_the_literature_values():
+    for name in ("chowdhary_johnson", "elzebda_nayfeh_mook_25", "elzebda_nayfeh_mook_25_cho", "tarn_hsu_25"):
+        assert "LITERATURE.md" in PRESETS[name].source
+    tarn = PRESETS["tarn_hsu_25"]
+    a, c1, c2 = [-0.05686, 0.03254, 0.07334, -0.35970, 1.46810], 0.354, 0.001
+    assert tarn.terms == ("phi", "p", "phi^2 p", "phi p^2", "phi^3")
+    np.testing.assert_allclose(tarn.weights, [c1 * a[0], c1 * a[1] - c2, c1 * a[3], c1 * a[4], c1 * a[2]], rtol=1e-15)
+    assert "unconfirmed" in tarn.note and tarn.input_limit == 1.75
+    cho = PRESETS["elzebda_nayfeh_mook_25_cho"]
+    np.testing.assert_allclose(np.array(cho.weights) * 1e-3, PRESETS["elzebda_nayfeh_mook_25"].weights, rtol=1e-15)
+    cj = PRESETS["chowdhary_johnson"]
+    assert cj.terms[0] == "1" and cj.weights[0] == 0.8 and cj.control_effectiveness == 1.0
 
 
 def test_ideal_actuator_applies_the_command():
@@ -68,11 +116,7 @@ def test_reference_initial_bad_value_is_named():
 # ---------------------------------------------------------------------------
 # the configs/literature/ files against their sources' numbers
 # ---------------------------------------------------------------------------
-from fsmrac_cli.config import load_scenario  # noqa: E402
-
-from conftest import CONFIGS  # noqa: E402
-
-LITERATURE = CONFIGS / "literature"
+LITERATURE_DIR = CONFIGS / "literature"
 CL_W_STAR = np.array([0.0, 0.2314, 0.6918, -0.6245, 0.0095, 0.0214])
 
 
@@ -83,7 +127,7 @@ def test_concurrent_learning_acc_2011_final_sigma_min(suffix, ours, published):
     """Chowdhary & Johnson ACC 2011: the final sigma_min of the stack per recording strategy.
     Ours within 1e-4 of the numbers stated in the file; the published static and cyclic values
     within 15 %, the singular-value maximising one 46 % above (the reason: docs/laws-new.md)."""
-    result = simulate(load_scenario(LITERATURE / f"concurrent_learning_acc_2011{suffix}.yaml", ["output.plots=false"]))
+    result = simulate(load_scenario(LITERATURE_DIR / f"concurrent_learning_acc_2011{suffix}.yaml", ["output.plots=false"]))
     assert result.status == "ok"
     final = float(result.signals["stack_sigma_min"][-1])
     assert final == pytest.approx(ours, abs=1e-4)
@@ -108,7 +152,7 @@ def _miss(result, t_s):
 def test_composite_mrac_2018_numbers_stated_in_the_file():
     """Cho et al. 2018's FE-CMRAC numbers: tracking within 0.4 deg RMS, the weights moving
     towards W* (published: they converge), faster than plain MRAC with the same Gamma_1."""
-    path = LITERATURE / "composite_mrac_2018.yaml"
+    path = LITERATURE_DIR / "composite_mrac_2018.yaml"
     composite = simulate(load_scenario(path, ["output.plots=false"]))
     assert composite.status == "ok"
     assert composite.metrics["rms_error_deg"] == pytest.approx(0.312, abs=0.002)
@@ -119,7 +163,7 @@ def test_composite_mrac_2018_numbers_stated_in_the_file():
 
 
 def test_concurrent_learning_cdc_2011_converges_to_w_star():
-    result = simulate(load_scenario(LITERATURE / "concurrent_learning_2011.yaml", ["output.plots=false"]))
+    result = simulate(load_scenario(LITERATURE_DIR / "concurrent_learning_2011.yaml", ["output.plots=false"]))
     assert result.status == "ok"
     np.testing.assert_allclose(result.weights[-1], [0.8, 0.2314, 0.6918, -0.6245, 0.0095, 0.0214], atol=5e-5)
     assert result.metrics["rms_error_deg"] == pytest.approx(2.257, abs=0.002)
@@ -127,7 +171,7 @@ def test_concurrent_learning_cdc_2011_converges_to_w_star():
 
 
 def test_gp_mrac_2015_rbf_case_numbers_stated_in_the_file():
-    result = simulate(load_scenario(LITERATURE / "gp_mrac_rbf_2015.yaml", ["output.plots=false"]))
+    result = simulate(load_scenario(LITERATURE_DIR / "gp_mrac_rbf_2015.yaml", ["output.plots=false"]))
     assert result.status == "ok"
     assert result.metrics["rms_error_deg"] == pytest.approx(9.601, abs=0.002)
     assert np.linalg.norm(result.weights[-1]) == pytest.approx(7.122, abs=0.002)

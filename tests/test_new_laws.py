@@ -5,7 +5,7 @@ tests/reference_laws.py replayed on the record (every plant step a sample)."""
 import numpy as np
 import pytest
 
-from fsmrac_cli.simulation import simulate
+from fsmrac_cli.running import simulate
 
 from conftest import make
 from reference_laws import (CompositeReference, HistoryStack, WindowEstimate, e_modification_step, shl_features,

@@ -9,7 +9,7 @@
 # Recording: singular-value maximising here; concurrent_learning_acc_2011_static.yaml and
 # _cyclic.yaml are the paper's two baselines. Published final sigma_min of the stack:
 # static 0.0265, cyclic 0.0980, singular-value maximising 0.3519.
-# Read, not printed in LITERATURE.md (unconfirmed): x0 = [1.2 rad, 1 rad/s] (the
+# Differs: nothing known; read, not printed in LITERATURE.md (unconfirmed): x0 = [1.2 rad, 1 rad/s] (the
 # course code's; the paper writes 1.2 and 1), the command (the course code's pulses
 # r = +1 rad on 15-17 s and -1 rad on 25-27 s), K = [Kp, Kd] in [phi, p] order, a stack of
 # 30 points (the course code's), the novelty test on the basis vector

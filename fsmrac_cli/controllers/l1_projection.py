@@ -32,6 +32,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..design.l1_margin import delay_margin_bound
 from ..design.linalg import expm
 from ..design.lyapunov import lyapunov_p
 from ..design.models import B_RIGID, adaptive_reference_model, with_angle_integral, zoh_discretise
@@ -57,6 +58,7 @@ class L1ProjectionLaw(ControllerLaw):
 
     adaptive = True
     basis_labels = ("theta_p", "theta_phi")
+    offers = ("delay_margin",)
     leak_a = None
     leak_c = None
     locals = ("xt0", "xt1", "eta", "g0", "g1", "gs", "v0", "ts0")
@@ -117,9 +119,7 @@ class L1ProjectionLaw(ControllerLaw):
         return ("th", self.basis_labels, "1/s, 1/s^2", "L1 estimates theta^ (on p, phi)")
 
     def delay_margin(self, theta, actuator=None) -> dict:
-        """Time-delay-margin lower bound of the LTI reference system (:mod:`fsmrac_cli.analysis.l1_margin`)."""
-        from ..analysis.l1_margin import delay_margin_bound
-
+        """Time-delay-margin lower bound of the LTI reference system (:mod:`fsmrac_cli.design.l1_margin`)."""
         return delay_margin_bound(self.am, theta, self.config.bandwidth, actuator)
 
 

@@ -19,7 +19,8 @@ from pydantic import Field
 
 from ..registry import Registry
 from ..schema import ComponentConfig
-from ..simulation.blocks import Block, Signal
+from .actuator_block import ActuatorBlock, IdealActuatorBlock
+from .limits import LimitedActuatorBlock
 
 
 @dataclass(frozen=True)
@@ -46,39 +47,10 @@ class ActuatorModel:
         w, z = self.omega, self.zeta
         return np.array([[0.0, 1.0], [-w * w, -2.0 * z * w]]), np.array([[0.0], [w * w]])
 
-    def kernel_block(self) -> "ActuatorBlock":
+    def kernel_block(self) -> ActuatorBlock:
         if self.limited:
-            from .limits import LimitedActuatorBlock
-
             return LimitedActuatorBlock(self)
         return ActuatorBlock(self)
-
-
-class ActuatorBlock(Block):
-    """Compiled side of (2.6): states ``u`` (rad), ``du`` (rad/s); output ``ail = u``.
-
-    A limited or delayed actuator is another block with the same wires
-    (``ail``, ``ail_rate``): e.g. ``ail = min(max(u, -lim), lim)``.
-    """
-
-    def __init__(self, model: ActuatorModel) -> None:
-        self.model = model
-
-    def params(self):
-        w, z = self.model.omega, self.model.zeta
-        return {"w2": w * w, "two_zw": 2.0 * z * w}
-
-    def states(self):
-        return {"u": 0.0, "du": 0.0}
-
-    def derivatives(self):
-        return {"u": "{du}", "du": "{w2} * ({uc} - {u}) - {two_zw} * {du}"}
-
-    def outputs(self):
-        return {"ail": "{u}", "ail_rate": "{du}"}
-
-    def signals(self):
-        return (Signal("aileron", "rad", "actuated aileron u", "{u}", 9),)
 
 
 @dataclass(frozen=True)
@@ -93,24 +65,11 @@ class IdealActuatorModel(ActuatorModel):
     def matrices(self):
         raise ValueError("actuator: kind ideal has no dynamics (no matrices); fix: use kind second_order")
 
-    def kernel_block(self) -> "IdealActuatorBlock":
+    def kernel_block(self) -> IdealActuatorBlock:
         if self.limited:
             raise ValueError("actuator: kind ideal takes no limits and no command delay; "
                              "fix: use kind second_order for a limited or delayed servo")
         return IdealActuatorBlock(self)
-
-
-class IdealActuatorBlock(Block):
-    """Compiled side of ``u = uc``: outputs ``ail = uc`` (held over the sample), ``ail_rate = 0``."""
-
-    def __init__(self, model: ActuatorModel) -> None:
-        self.model = model
-
-    def outputs(self):
-        return {"ail": "{uc}", "ail_rate": "0.0"}
-
-    def signals(self):
-        return (Signal("aileron", "rad", "actuated aileron u (ideal actuator: u = uc)", "{uc}", 9),)
 
 
 class IdealActuatorConfig(ComponentConfig):

@@ -4,29 +4,14 @@ will need (:func:`footprint`)."""
 
 from __future__ import annotations
 
-import functools
 import math
 from pathlib import Path
 
 from ..components import COMPONENTS
-from ..controllers import CONTROLLERS, DesignContext
 from ..errors import MAX_SHOWN
-from ..plant import ACTUATORS
-from ..simulation.result import SIGNALS
-
-
-def build_law(scenario):
-    """The controller law of ``scenario`` (design only: nothing tabulated, nothing drawn).
-    Cached on what it depends on: a sweep over seeds designs each controller once."""
-    return _design(scenario.controller, scenario.actuator, scenario.reference, scenario.sample_time,
-                   scenario.plant_step)
-
-
-@functools.lru_cache(maxsize=256)
-def _design(controller, actuator_config, reference, sample_time: float, plant_step: float):
-    actuator = ACTUATORS.get(actuator_config.kind).build(actuator_config)
-    context = DesignContext(actuator, reference.omega, reference.zeta, sample_time, plant_step)
-    return CONTROLLERS.get(controller.kind).build(controller, context)
+from ..simulation.delay import delay_line_samples
+from ..simulation.recorded import SIGNALS
+from .design import design_law
 
 
 def _finite(value) -> bool:
@@ -45,9 +30,10 @@ def footprint(scenario, law=None) -> dict:
     """What a run will hold and store, estimated before it starts.
 
     ``rows x columns`` float64 traces (kept in memory, then written), plus every
-    table a component draws before the run (three copies: draw, filter, scale).
+    table a component draws before the run (three copies: draw, filter, scale),
+    plus the ring buffers of the delay lines.
     """
-    law = law if law is not None else build_law(scenario)
+    law = law if law is not None else design_law(scenario)
     steps = scenario.duration / scenario.plant_step
     traces = getattr(scenario.output, "traces", "all") != "none"  # none: metrics and status only
     rows = math.floor(steps / scenario.output.decimate) + 1 if traces else 1
@@ -55,8 +41,11 @@ def footprint(scenario, law=None) -> dict:
     tables = {field: getattr(scenario, field).table_samples(scenario.duration) for field in COMPONENTS}
     table_bytes = 3 * 8 * sum(tables.values())
     trace_bytes = 8 * rows * columns
+    delays = delay_line_samples(scenario.delay, scenario.plant_step)
+    delay_bytes = 8 * sum(delays.values())
     return {"steps": steps, "rows": rows, "columns": columns, "trace_bytes": trace_bytes,
-            "table_bytes": table_bytes, "tables": tables, "memory_bytes": trace_bytes + table_bytes,
+            "table_bytes": table_bytes, "tables": tables, "delay_bytes": delay_bytes, "delays": delays,
+            "memory_bytes": trace_bytes + table_bytes + delay_bytes,
             "file_bytes": 8 * rows * (len(SIGNALS) + law.n_basis) if traces else 0}
 
 
@@ -85,7 +74,7 @@ def preflight(scenario, source: Path) -> list[str]:
     try:
         with warnings.catch_warnings(), np.errstate(all="ignore"):
             warnings.simplefilter("ignore")
-            law = build_law(scenario)
+            law = design_law(scenario)
     except (ValueError, ArithmeticError, ImportError) as exc:  # LinAlgError is a ValueError
         message = str(exc) if len(str(exc)) <= 2 * MAX_SHOWN else str(exc)[: 2 * MAX_SHOWN] + "..."
         return [f"{source}: controller, reference, actuator: the controller design fails for these values "
@@ -98,7 +87,12 @@ def preflight(scenario, source: Path) -> list[str]:
     limit = scenario.limits.memory_mb * 2**20
     if estimate["memory_bytes"] > limit:
         table_field = max(estimate["tables"], key=estimate["tables"].get)
-        if estimate["table_bytes"] > estimate["trace_bytes"]:
+        if estimate["delay_bytes"] > max(estimate["table_bytes"], estimate["trace_bytes"]):
+            line = max(estimate["delays"], key=estimate["delays"].get)
+            fields = f"delay.{line}"
+            what = f"its {line} delay line of {estimate['delays'][line]:.3g} values"
+            fix = "shorten the delay, or raise plant_step"
+        elif estimate["table_bytes"] > estimate["trace_bytes"]:
             fields = ", ".join(f"{table_field}.{f}" for f in getattr(scenario, table_field).table_fields) or table_field
             what = f"its {table_field} table of {estimate['tables'][table_field]:.3g} samples"
             fix = f"coarsen or shorten it ({fields})"

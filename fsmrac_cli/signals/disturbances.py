@@ -18,6 +18,7 @@ from pydantic import Field, model_validator
 from ..registry import Registry
 from ..schema import ComponentConfig, deg
 from ..seeding import generator
+from .disturbance_block import DisturbanceBlock
 
 
 @dataclass(frozen=True)
@@ -53,6 +54,10 @@ class ExternalDisturbance:
         if self.sine_amplitude != 0.0:
             value = value + self.sine_amplitude * np.sin(self.sine_omega * t + self.sine_phase)
         return value
+
+    def kernel_block(self) -> DisturbanceBlock:
+        """The block that evaluates delta_ex(t) in the loop, at the RK4 stage times."""
+        return DisturbanceBlock(self)
 
 
 class FilteredGustConfig(ComponentConfig):
@@ -183,8 +188,3 @@ DISTURBANCES: Registry[Realiser] = Registry("disturbance")
 DISTURBANCES.register("filtered_gust", FilteredGustConfig, build_filtered_gust, "filtered random gust")
 DISTURBANCES.register("sine", SineDisturbanceConfig, build_sine_disturbance, "sinusoidal disturbance")
 DISTURBANCES.register("none", NoDisturbanceConfig, build_no_disturbance, "no external disturbance")
-
-from .turbulence import DrydenRollConfig, build_dryden_roll  # noqa: E402  (it builds ExternalDisturbance)
-
-DISTURBANCES.register("dryden_roll", DrydenRollConfig, build_dryden_roll,
-                      "MIL-F-8785C Dryden roll-rate turbulence through roll damping")

@@ -18,14 +18,15 @@ from typing import Callable, Optional, Sequence
 
 import numpy as np
 
-from ..controllers import CONTROLLERS, ControllerLaw, DesignContext
+from ..controllers import ControllerLaw
 from ..plant import ACTUATORS, PLANTS, ActuatorModel, PlantModel
 from ..signals import COMMANDS, DISTURBANCES, NOISES, Command, ExternalDisturbance, NoiseModel
-from . import engine
-from .metrics import ACCUMULATORS, metrics_from
+from ..simulation import engine
+from ..simulation.delay import delay_steps, sensor_block
+from ..simulation.metrics import ACCUMULATORS, metrics_from
+from ..simulation.standard import LimitsBlock, MetricsBlock
+from .design import design_law
 from .result import SimulationResult
-from .delay import delay_steps, sensor_block
-from .standard import DisturbanceBlock, LimitsBlock, MetricsBlock
 
 #: Controller samples per kernel call. Fixed: part of what makes traces reproducible.
 CHUNK_SAMPLES = 1 << 16
@@ -48,7 +49,7 @@ class Prepared:
         return [
             ("plant", self.plant.kernel_block()),
             ("act", self.actuator.kernel_block()),
-            ("dist", DisturbanceBlock(self.disturbance)),
+            ("dist", self.disturbance.kernel_block()),
             ("sens", sensor_block(self.noise, self.scenario, self.plant.initial_state)),
             ("ref", self.law.reference),
             ("ctl", self.law.kernel_block()),
@@ -67,33 +68,15 @@ def prepare(scenario) -> Prepared:
     command_delay = delay_steps(scenario.delay.command, scenario.plant_step)
     if command_delay:
         actuator = replace(actuator, command_delay_steps=command_delay)
-    plant = _build(PLANTS, scenario.plant)
     return Prepared(
         scenario=scenario,
-        plant=plant,
+        plant=_build(PLANTS, scenario.plant),
         actuator=actuator,
         command=_build(COMMANDS, scenario.command),
         disturbance=_build(DISTURBANCES, scenario.disturbance).realise(scenario.duration),
         noise=_build(NOISES, scenario.noise),
-        law=_build(CONTROLLERS, scenario.controller, design_context(scenario, actuator, plant)),
+        law=design_law(scenario),
     )
-
-
-def design_context(scenario, actuator: ActuatorModel, plant: Optional[PlantModel] = None) -> DesignContext:
-    """What a controller design reads besides its own section; the reference model starts at
-    the plant's initial state with ``reference: {initial: plant}``, else at rest."""
-    initial = (0.0, 0.0)
-    if scenario.reference.initial == "plant":
-        plant = plant or _build(PLANTS, scenario.plant)
-        initial = (float(plant.initial_state[0]), float(plant.initial_state[1]))
-    return DesignContext(actuator, scenario.reference.omega, scenario.reference.zeta,
-                         scenario.sample_time, scenario.plant_step, initial)
-
-
-def design_law(scenario) -> ControllerLaw:
-    """The scenario's controller law alone (no signal drawn): for analyses and reports."""
-    actuator = _build(ACTUATORS, scenario.actuator)
-    return _build(CONTROLLERS, scenario.controller, design_context(scenario, actuator))
 
 
 def keeps_traces(scenario) -> bool:
