@@ -94,16 +94,6 @@ def analyze(
         print_tree(report)
 
 
-def _is_sweep_file(path: Path) -> bool:
-    import yaml
-
-    try:
-        data = yaml.safe_load(path.read_text())
-    except (OSError, yaml.YAMLError):
-        return False  # the scenario loader reports it
-    return isinstance(data, dict) and "base" in data and "grid" in data
-
-
 def _sweep_margins(file, set_, workers, rms_factor, only, out, json_, no_progress) -> None:
     from ..analysis.margins import measure_sweep_margins, plot_sweep_margins
     from ..errors import ConfigError, OutputError
@@ -171,6 +161,7 @@ def margins(
     from ..analysis.margins import check_only, markdown_tables, measure_margins
     from ..errors import ConfigError, OutputError
     from ..storage import atomic_path, check_writable
+    from ..sweep.spec import is_sweep_path
 
     if not math.isfinite(rms_factor):
         fail(f"--rms-factor: must be a finite number >= 1, got {rms_factor}. Fix: e.g. --rms-factor 2")
@@ -179,7 +170,7 @@ def margins(
             check_writable(markdown.parent)
         except OutputError as exc:
             fail(f"--markdown {markdown}: {exc}")
-    if len(files) == 1 and _is_sweep_file(files[0]):
+    if len(files) == 1 and is_sweep_path(files[0]):
         _sweep_margins(files[0], set_, workers, rms_factor, only, out, json_, no_progress)
         return
     scenarios = [read_scenario(file, set_) for file in files]

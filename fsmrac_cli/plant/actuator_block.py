@@ -33,3 +33,17 @@ class ActuatorBlock(Block):
 
     def signals(self):
         return (Signal("aileron", "rad", "actuated aileron u", "{u}", 9),)
+
+
+class IdealActuatorBlock(Block):
+    """Compiled side of ``actuator: {kind: ideal}``: outputs ``ail = uc`` (held over the sample),
+    ``ail_rate = 0``; no state."""
+
+    def __init__(self, model) -> None:
+        self.model = model
+
+    def outputs(self):
+        return {"ail": "{uc}", "ail_rate": "0.0"}
+
+    def signals(self):
+        return (Signal("aileron", "rad", "actuated aileron u (ideal actuator: u = uc)", "{uc}", 9),)
