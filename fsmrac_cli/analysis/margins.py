@@ -33,6 +33,7 @@ from typing import Callable, Optional
 import numpy as np
 
 from ..markdown import table_lines
+from ..parallel import process_pool
 
 #: default acceptance: RMS error at most twice the nominal run's
 RMS_FACTOR = 2.0
@@ -130,14 +131,7 @@ class _Pool:
         self.workers = workers
         self.pool = None
         if workers > 1:
-            import multiprocessing
-            from concurrent.futures import ProcessPoolExecutor
-
-            from ..sweep.execute import _worker_init
-
-            method = "fork" if "fork" in multiprocessing.get_all_start_methods() else "spawn"
-            self.pool = ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context(method),
-                                            initializer=_worker_init)
+            self.pool = process_pool(workers)
 
     def map(self, jobs: list) -> list[dict]:
         if self.pool is None:
@@ -242,6 +236,17 @@ class _Search:
         if prediction is not None:
             out["linear_prediction"] = prediction
         return out
+
+
+def check_only(scenarios, only: Optional[list[str]], where: str = "--only") -> None:
+    """Raise ConfigError if ``only`` names a margin none of ``scenarios`` supports."""
+    from ..errors import ConfigError, short
+
+    known = sorted({spec.name for scenario in scenarios for spec in margin_specs(scenario, 1.0)})
+    unknown = [name for name in only or [] if name not in known]
+    if unknown:
+        raise ConfigError(f"{where} {short(unknown[0])}: not a margin of these scenarios. Fix: use one of "
+                          f"{', '.join(known)}.")
 
 
 def measure_margins(scenario, workers: Optional[int] = None, rms_factor: float = RMS_FACTOR,

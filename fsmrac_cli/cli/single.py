@@ -73,15 +73,15 @@ def validate(
     unset: UnsetOption = None,
 ) -> None:
     """Check scenario and sweep files without running them (every check run, design, sweep make first)."""
-    set_ = with_unset(set_, unset)
-    from ..config import load_scenario, read_yaml
+    from ..config import load_scenario
     from ..errors import ConfigError
-    from ..sweep.spec import is_sweep_file, load_sweep
+    from ..sweep.spec import is_sweep_path, load_sweep
 
+    set_ = with_unset(set_, unset)
     bad = 0
     for path in files:
         try:
-            if is_sweep_file(read_yaml(path, path)):
+            if is_sweep_path(path):
                 spec = load_sweep(path, overrides=set_)
                 typer.echo(f"ok: {path} (sweep {spec.name}: {sweep_footprint_text(spec)})")
                 continue
