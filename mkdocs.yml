@@ -12,14 +12,14 @@ markdown_extensions:
       permalink: true
   - tables
 # Every entry must name an existing file (mkdocs --strict fails otherwise). Pages other
-# helpers add (architecture.md, performance.md, laws.md, ...) go under "Reference" or
-# "Results" when they land.
+# helpers add (performance.md, ...) go under "Reference" or "Results" when they land.
 nav:
   - Home: index.md
   - Commands: commands.md
   - Scenario files: scenarios.md
   - Results:
       - What the results show: results.md
+      - The laws study: laws-study.md
   - Reference:
       - What is simulated, and how: engine.md
       - Adding a component: components.md
@@ -30,3 +30,4 @@ nav:
       - Figures: figures.md
       - Performance: benchmarks.md
       - Layout of the code: layout.md
+      - "Architecture: the floors": architecture.md
