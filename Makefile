@@ -20,7 +20,7 @@ test: $(STAMP)
 	$(BIN)/fsmrac batch configs/ci/*.yaml --junit results/junit.xml --out results/batch --no-progress
 
 bench: $(STAMP)
-	$(BIN)/python benchmarks/bench.py
+	$(BIN)/python benchmarks/bench.py --suite
 
 clean:
 	rm -rf $(VENV) results/*/ .pytest_cache

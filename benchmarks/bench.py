@@ -133,7 +133,39 @@ def c_peer(repeats: int):
     seconds = statistics.median(once()[0] for _ in range(repeats))
     _, roll = once()
     delta = float(np.max(np.abs(simulate(scenario, prepared=prepared).signals["roll_angle"] - roll)))
-    return scenario.n_steps, seconds, delta
+    # the target beside its reference: kernel and C loop in turn in this process, ratio pair by pair
+    # (pairing keeps the ratio meaningful when the machine's speed drifts)
+    timed = load_scenario(FSMRAC, ["output.plots=false"])
+    timed_prepared = prepare(timed)
+    simulate(timed, prepared=timed_prepared)
+    ratios = []
+    for _ in range(repeats):
+        kernel = simulate(timed, prepared=timed_prepared).kernel_seconds
+        ratios.append(kernel / once()[0])
+    return scenario.n_steps, seconds, delta, statistics.median(ratios)
+
+
+SUITE_CODE = """
+import os, subprocess, sys, tempfile, time
+from pathlib import Path
+kernels, numba_cache = tempfile.mkdtemp(), tempfile.mkdtemp()
+env = {**os.environ, "FSMRAC_KERNEL_CACHE": kernels, "NUMBA_CACHE_DIR": numba_cache}
+start = time.perf_counter()
+done = subprocess.run([sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider"], env=env, cwd=sys.argv[1],
+                      stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+seconds = time.perf_counter() - start
+modules = len(list(Path(kernels).glob("fsmrac_kernel_*.py")))
+signatures = len([p for p in Path(numba_cache).rglob("fsmrac_kernel_*.nbc")])
+print(seconds, modules, signatures, done.returncode)
+"""
+
+
+def suite_rows():
+    """The test suite on empty kernel and numba caches (a fresh machine): wall time, distinct kernel
+    modules generated, compiled kernel signatures."""
+    out = subprocess.run([sys.executable, "-c", SUITE_CODE, str(ROOT)], capture_output=True, text=True,
+                         check=True).stdout.split()
+    return float(out[0]), int(out[1]), int(out[2]), int(out[3])
 
 
 def peer_rows(kernel_steps_per_second: float, quick: bool):
@@ -319,6 +351,8 @@ def sweep_memory_rows(sizes):
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="fewer repeats and shorter peer windows")
+    parser.add_argument("--suite", action="store_true",
+                        help="also run the test suite on empty caches: cold time and compile count (minutes)")
     parser.add_argument("--out", type=Path, default=ROOT / "results" / "benchmarks.md")
     args = parser.parse_args()
     repeats = 5 if args.quick else 15
@@ -340,9 +374,11 @@ def main() -> None:
               for label, steps, seconds, rate, loop, best in kernel]
     c_loop = c_peer(repeats)
     if c_loop is not None:
-        steps, seconds, delta = c_loop
+        steps, seconds, delta, ratio = c_loop
         lines += [f"| same FS-MRAC loop in C (`benchmarks/c_loop.c`, cc -O3 -march=native) | {steps:,} | "
-                  f"{seconds * 1e3:.1f} | {steps / seconds / 1e6:.2f} M | | max abs(delta roll angle) {delta:.1e} rad |"]
+                  f"{seconds * 1e3:.1f} | {steps / seconds / 1e6:.2f} M | | max abs(delta roll angle) {delta:.1e} rad |",
+                  "", f"FS-MRAC kernel time / C loop time, in turn in one process ({repeats} pairs, median of the "
+                  f"pair ratios): **{ratio:.2f}** (target < 1.0)."]
     lines += ["", "Kernel columns: time inside the compiled calls; the last column adds drawing the "
               "command and noise per chunk in NumPy (the noise alone is 500,000 Gaussian draws). "
               "The kernel time excludes the first touch of the output arrays (done just before the call; on "
@@ -401,7 +437,8 @@ def main() -> None:
               "output.traces = none)", "",
               "| runs per call | run-steps / s | per run alone |", "|---|---|---|"]
     lines += [f"| {n} | {rate / 1e6:.1f} M | {rate / single:.2f}x |" for n, rate in batch]
-    print("\n".join(lines[-len(batch):]), flush=True)
+    lines += ["", "Target: >= 2.5x the throughput of a run alone per core at 16 runs per call and more."]
+    print("\n".join(lines[-len(batch) - 2:]), flush=True)
 
     cores = os.cpu_count() or 1
     for traces, decimate, extra in (("none", 10, ["--set", "output.traces=none"]),
@@ -417,14 +454,29 @@ def main() -> None:
             lines.append(f"| `fsmrac sweep configs/challenge.yaml --seeds 0:{n} --no-plots {' '.join(extra)}`, "
                          f"end to end | {seconds:.1f} s ({files} files, {n / seconds:.0f} runs/s); peak RSS parent "
                          f"{parent_mib:.0f} MiB, largest worker {worker_mib:.0f} MiB |")
+        rss_ratio = big[-1][4] / big[0][4] if big[0][4] == big[0][4] and big[0][4] > 0 else float("nan")
         lines += [f"| ideal: 1000 x (batch kernel + signal drawing per run) / {cores} cores | {ideal:.2f} s |",
                   f"| ratio to the ideal (1000 runs) | {big[-1][1] / ideal:.2f}x |",
+                  *([f"| two-core ideal of the scalar C loop: 1000 x {c_loop[1] * 1e3:.1f} ms / {cores} cores | "
+                     f"{1000 * c_loop[1] / cores:.2f} s; target <= 0.7x of it ({0.7 * 1000 * c_loop[1] / cores:.2f} s)"
+                     f" and < 10 s: measured {big[-1][1] / (1000 * c_loop[1] / cores):.2f}x |"]
+                    if c_loop is not None else []),
+                  f"| largest worker's peak RSS, 1000 runs / 100 runs | {rss_ratio:.2f} (target <= 1.10) |",
                   f"| per run, in one process (64 runs): expansion + validation | {validation / 64 * 1e3:.1f} ms |",
                   f"| per run: building components (gust table) | {build / 64 * 1e3:.1f} ms |",
                   f"| per run: kernel (in a batch of 64) | {kern / 64 * 1e3:.1f} ms |",
                   f"| per run: drawing command and noise, packing | {draw / 64 * 1e3:.1f} ms |",
                   f"| per run: HDF5 file | {hdf5 / 64 * 1e3:.1f} ms |"]
-        print("\n".join(lines[-9:]), flush=True)
+        print("\n".join(lines[-11:]), flush=True)
+
+    if args.suite:
+        seconds, modules, signatures, code = suite_rows()
+        lines += ["", "## Compilation: the test suite on empty kernel and numba caches (a fresh machine), "
+                  f"{cores} cores", "", "| what | value |", "|---|---|",
+                  f"| `pytest` wall time, end to end | {seconds / 60:.1f} min (target < 4 min; exit {code}) |",
+                  f"| distinct kernel modules generated (structures) | {modules} |",
+                  f"| kernel signatures compiled | {signatures} |"]
+        print("\n".join(lines[-3:]), flush=True)
 
     args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text("\n".join(lines) + "\n")
