@@ -37,7 +37,7 @@ class BasisPart(Block):
     def size(self) -> int:
         return len(self.labels)
 
-    def shared_ints(self):
+    def constants(self):
         return {"off": self.offset}
 
     #: sum of beta_i^2 at zero state and all t, when constant (for the linearised loop), else None
@@ -107,7 +107,7 @@ class FourierBasis(BasisPart):
         self.labels = fourier_basis_labels(config.N)
 
     def shared_ints(self):
-        return {"off": self.offset, "N": self.N}
+        return {"N": self.N}
 
     def shared_params(self):
         return {"omega0": self.omega0}

@@ -57,7 +57,7 @@ class RbfBasis(BasisPart):
         return (self.bias,)
 
     def shared_ints(self):
-        return {"off": self.offset, "nc": int(self.centres.shape[0])}
+        return {"nc": int(self.centres.shape[0])}
 
     def shared_params(self):
         return {"iw_phi": 1.0 / (self.widths[0] * self.widths[0]), "iw_p": 1.0 / (self.widths[1] * self.widths[1])}

@@ -110,6 +110,12 @@ class Block:
     def shared_ints(self) -> dict[str, int]:
         return {}
 
+    def constants(self) -> dict[str, int]:
+        """Integers pasted into the code as literals (part of the structure: a new value compiles a new
+        kernel), for what indexes arrays and seldom varies, e.g. a basis part's offset in ``beta``:
+        a literal index lets the compiler drop the negative-index wraparound of every access."""
+        return {}
+
     def shared_vectors(self) -> dict[str, np.ndarray]:
         """Batch-wide constant vectors (e.g. a discretised matrix, flattened row-major)."""
         return {}

@@ -77,7 +77,8 @@ def flatten(top: list[tuple[str, Block]]) -> list[Flat]:
 
 def structure_key(flat: list[Flat], integrator: str = "rk4") -> tuple:
     """What the generated code depends on: the integrator, block types and their ``structure()``."""
-    return (integrator,) + tuple((f.role, type(f.block).__module__, type(f.block).__qualname__, tuple(f.block.structure()))
+    return (integrator,) + tuple((f.role, type(f.block).__module__, type(f.block).__qualname__, tuple(f.block.structure()),
+                                  tuple(sorted(f.block.constants().items())))
                  for f in flat)
 
 
@@ -121,6 +122,10 @@ class Layout:
             add(lay.vstates, b.vector_states())
             add(lay.sparams, b.shared_params())
             add(lay.sints, b.shared_ints())
+            for name, value in b.constants().items():
+                if name in f.own:
+                    raise TemplateError(f"{type(b).__name__}: name {name!r} declared twice")
+                f.own[name] = str(int(value)) if int(value) >= 0 else f"({int(value)})"
             add(lay.svectors, b.shared_vectors())
             add(lay.sstates, b.shared_states())
             add(lay.tables, b.tables())
@@ -175,6 +180,8 @@ class Renderer:
         self.shared = {local for kind in (lay.sparams, lay.sints, lay.svectors, lay.sstates) for local, _, _ in kind}
 
     def _local(self, local: str, stage: Optional[int], lane: Optional[int]) -> str:
+        if not _IDENT.match(local):  # a constant's literal
+            return local
         if stage is not None and stage > 1 and local in self.continuous:
             local = f"{local}_{stage}"
         if lane is not None and local not in self.shared:
