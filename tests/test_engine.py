@@ -290,3 +290,19 @@ def test_monte_carlo_sweep_runs_in_batches_and_each_file_equals_the_run_alone(tm
             assert_array_equal(stored["signals"][name], values, err_msg=name)
         assert_array_equal(stored["weights"], alone.weights)
         assert stored["metrics"]["rms_error_deg"] == alone.metrics["rms_error_deg"]
+
+
+# -- compile-time constants -----------------------------------------------------------
+def test_a_basis_offset_is_a_literal_of_the_structure():
+    """Block.constants(): the Fourier part after five state terms indexes W at 5 + ..., pasted as a
+    literal (no runtime offset, no wraparound); the value is part of the structure key."""
+    law = {"kind": "adaptive", "basis": ["state", {"kind": "fourier", "N": 3, "T": 100.0}], "gamma": 0.1}
+    flat = engine.flatten(prepare(make(controller=law)).blocks())
+    source = generator.generate(generator.Layout.of(flat))
+    assert "ctl_W__0[5 + 1 + q]" in source and "ctl_beta__0[0 + 0]" in source
+    assert "_off" not in source
+    key = generator.structure_key(flat)
+    assert (("off", 0),) in [entry[-1] for entry in key] and (("off", 5),) in [entry[-1] for entry in key]
+    swapped = engine.flatten(prepare(make(controller={**law, "basis": [{"kind": "fourier", "N": 3, "T": 100.0},
+                                                                       "state"]})).blocks())
+    assert (("off", 7),) in [entry[-1] for entry in generator.structure_key(swapped)]

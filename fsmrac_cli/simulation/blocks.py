@@ -14,6 +14,7 @@ Python source, indented as a block body (no leading indentation), with
 
 - one of the block's own names (params, states, shared ..., temporaries listed
   in :attr:`Block.locals`): rendered as ``<role>_<name>``, unique in the kernel;
+  a name of :meth:`Block.constants` is rendered as its integer literal;
 - a *wire*: a name another block (or the engine) publishes with
   :meth:`Block.provides`; e.g. ``{p}``, ``{phi}`` (plant), ``{ail}`` (actuator
   output), ``{p_m}``, ``{phi_m}`` (sensor), ``{uc}``, ``{uad}`` (controller),
