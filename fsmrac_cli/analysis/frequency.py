@@ -85,5 +85,5 @@ def _sections(context: AnalysisContext) -> dict:
     return {"mfc_frequency": mfc, "plots": plots}
 
 
-register_analysis("mfc_frequency", _sections, order=30,
+register_analysis("mfc_frequency", _sections, order=30, servo=True,
                   summary="MFC disturbance (2.38) and noise (2.46) transfer functions, Bode plots (Figures 2.5, 2.7)")

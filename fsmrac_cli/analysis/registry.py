@@ -34,6 +34,8 @@ class AnalysisSpec:
     needs: Optional[str] = None
     order: float = 100.0
     summary: str = ""
+    #: built on the servo's poles (2.6): not applicable with ``actuator: {kind: ideal}``
+    servo: bool = False
 
 
 #: name -> spec, of every registered analysis
@@ -41,13 +43,15 @@ ANALYSES: dict[str, AnalysisSpec] = {}
 
 
 def register_analysis(name: str, run: Callable[[AnalysisContext], dict], needs: Optional[str] = None,
-                      order: float = 100.0, summary: str = "") -> None:
+                      order: float = 100.0, summary: str = "", servo: bool = False) -> None:
     if name in ANALYSES:
         raise ValueError(f"analysis {name!r} is already registered")
-    ANALYSES[name] = AnalysisSpec(name, run, needs, order, summary)
+    ANALYSES[name] = AnalysisSpec(name, run, needs, order, summary, servo)
 
 
-def applicable(law) -> list[AnalysisSpec]:
-    """The registered analyses this law offers what they need, in report order."""
+def applicable(law, servo: bool = True) -> list[AnalysisSpec]:
+    """The registered analyses this law offers what they need, in report order (without a
+    servo, i.e. an ideal actuator, none built on its poles)."""
     offered = law.capabilities()
-    return sorted((a for a in ANALYSES.values() if a.needs is None or a.needs in offered), key=lambda a: a.order)
+    return sorted((a for a in ANALYSES.values() if (a.needs is None or a.needs in offered) and (servo or not a.servo)),
+                  key=lambda a: a.order)

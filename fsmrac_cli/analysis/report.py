@@ -8,9 +8,10 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Optional
 
+from ..extra_analyses import run_analyses
+from ..plant import ACTUATORS
 from ..running import design_law
 from . import design_summary, frequency, l1_margin, open_loop, stability  # noqa: F401  (each registers its sections)
-from .extra import run_analyses
 from .registry import AnalysisContext, applicable
 
 
@@ -21,8 +22,13 @@ def analysis_report(scenario, directory: Path, open_loop_angle_rad: Optional[flo
     context = AnalysisContext(scenario, law, Path(directory), {"open_loop_angle_rad": open_loop_angle_rad,
                                                              "open_loop_rate_rad_s": open_loop_rate_rad_s})
     report: dict = {}
-    for analysis in applicable(law):
+    servo = not ACTUATORS.get(scenario.actuator.kind).build(scenario.actuator).ideal
+    for analysis in applicable(law, servo):
         report.update(analysis.run(context))
+    skipped = [a.name for a in applicable(law) if a not in applicable(law, servo)]
+    if skipped:
+        report["servo_analyses"] = ("not applicable: actuator kind ideal has no dynamics, and "
+                                    + ", ".join(skipped) + " are built on the servo's poles (2.6)")
     analyses = run_analyses(scenario)  # registered by plug-ins (analysis/extra.py)
     if analyses:
         report["analyses"] = analyses

@@ -143,6 +143,6 @@ def _linearised(context: AnalysisContext) -> dict:
     return {"adaptive_loop_linearised": adaptive_loop_analysis(context.scenario)}
 
 
-register_analysis("mfc_sampled_loop", _sampled, order=40, summary="stability of the sampled MFC loop")
-register_analysis("adaptive_loop_linearised", _linearised, needs="adaptive", order=50,
+register_analysis("mfc_sampled_loop", _sampled, order=40, servo=True, summary="stability of the sampled MFC loop")
+register_analysis("adaptive_loop_linearised", _linearised, needs="adaptive", order=50, servo=True,
                   summary="margins of the adaptive loop linearised about W = 0")

@@ -19,7 +19,8 @@ metric ``rms_estimation_error`` compares it with ``Delta + delta_ex``.
 :func:`fsmrac_cli.design.l1_margin.delay_margin_bound` gives the
 time-delay-margin lower bound (``fsmrac analyze``).
 
-YAML: ``controller: {kind: l1, bandwidth: 20.0}`` (rad/s).
+YAML: ``controller: {kind: l1, bandwidth: 20.0}`` (rad/s). The projection-based form of
+Hovakimyan & Cao's chapter 2 is ``adaptation: projection`` (:mod:`.l1_projection`).
 """
 
 from __future__ import annotations
@@ -27,7 +28,7 @@ from __future__ import annotations
 from typing import Literal
 
 import numpy as np
-from pydantic import ConfigDict, Field
+from pydantic import ConfigDict, Field, PositiveFloat
 
 from ..design.l1_margin import delay_margin_bound
 from ..design.linalg import expm
@@ -35,6 +36,7 @@ from ..design.models import adaptive_reference_model, with_angle_integral, zoh_d
 from ..schema import ComponentConfig
 from ..simulation.blocks import Signal
 from .base import CONTROLLERS, ControllerLaw, DesignContext, LinearNominal, ReferenceModel, matrix_report
+from .l1_projection import build_l1_projection
 
 
 class L1Config(ComponentConfig):
@@ -44,7 +46,13 @@ class L1Config(ComponentConfig):
 
     kind: Literal["l1"] = "l1"
     bandwidth: float = Field(20.0, gt=0, description="rad/s, corner wc of the low-pass filter C(s)")
-    adaptation: Literal["piecewise_constant"] = "piecewise_constant"
+    adaptation: Literal["piecewise_constant", "projection"] = Field(
+        "piecewise_constant", description="piecewise constant (this module) or projection-based (.l1_projection)")
+    gamma: float = Field(1000.0, gt=0, description="projection form: adaptation rate Gamma")
+    theta_max: float = Field(5.0, gt=0, description="projection form: bound of |theta^| (1/s, 1/s^2)")
+    sigma_max: float = Field(5.0, gt=0, description="projection form: bound of |sigma^| (rad/s^2)")
+    epsilon: float = Field(0.1, gt=0, description="projection form: tolerance of the projection operator")
+    Q: tuple[PositiveFloat, PositiveFloat] = Field((1.0, 1.0), description="projection form: diag Q of Am'P + PAm = -Q")
 
 
 class L1Law(ControllerLaw):
@@ -57,8 +65,11 @@ class L1Law(ControllerLaw):
     leak_c = None
     locals = ("xt0", "xt1", "sg0", "sg1", "v0", "v1")
 
-    def __init__(self, kind, reference, nominal, report, numbers: dict, config: L1Config, am: np.ndarray) -> None:
+    def __init__(self, kind, reference, nominal, report, numbers: dict, config: L1Config, am: np.ndarray,
+                 initial=(0.0, 0.0)) -> None:
         super().__init__(kind, reference, nominal, report)
+        #: the predictor starts at the reference model's initial state ([p, phi])
+        self.initial = (float(initial[0]), float(initial[1]))
         self.numbers = numbers
         self.config = config
         self.am = am
@@ -67,7 +78,7 @@ class L1Law(ControllerLaw):
         return dict(self.numbers)
 
     def states(self):
-        return {**super().states(), "xh0": 0.0, "xh1": 0.0, "yr": 0.0, "ys": 0.0, "sigma_hat": 0.0}
+        return {**super().states(), "xh0": self.initial[0], "xh1": self.initial[1], "yr": 0.0, "ys": 0.0, "sigma_hat": 0.0}
 
     def sample_end(self):
         return (
@@ -99,7 +110,9 @@ class L1Law(ControllerLaw):
         return delay_margin_bound(self.am, theta, self.config.bandwidth, actuator)
 
 
-def build_l1(config: L1Config, context: DesignContext) -> L1Law:
+def build_l1(config: L1Config, context: DesignContext) -> ControllerLaw:
+    if config.adaptation == "projection":
+        return build_l1_projection(config, context)
     reference = adaptive_reference_model(context.reference_omega, context.reference_zeta)
     am = reference.Ar
     ts = context.sample_time
@@ -117,7 +130,9 @@ def build_l1(config: L1Config, context: DesignContext) -> L1Law:
     nominal = LinearNominal([kr[0], kr[1], 0.0, 0.0], np.zeros(3), 0.0, 0.0)
     report = matrix_report(Kr=reference.Kr, Am=am, adaptation_gain=gain, predictor_E=e, predictor_Phi=phi,
                            filter_pole=a_filter, bandwidth=config.bandwidth, kg=float(kr[1]))
-    return L1Law("l1", ReferenceModel(ref_a, ref_b[:, 0]), nominal, report, numbers, config, am)
+    return L1Law("l1", ReferenceModel(ref_a, ref_b[:, 0], context.initial_state), nominal, report, numbers, config, am,
+                 context.initial_state)
 
 
-CONTROLLERS.register("l1", L1Config, build_l1, "L1 adaptive control, piecewise-constant adaptation (Cao & Hovakimyan)")
+CONTROLLERS.register("l1", L1Config, build_l1,
+                     "L1 adaptive control, piecewise-constant or projection-based adaptation (Cao & Hovakimyan)")

@@ -65,6 +65,7 @@ class Runner:
         self.workers, self.log = workers, log
         self.done = 0
         self.ran = 0
+        self.failed: dict[str, str] = {}  # run key -> message of a run that raised
 
     def run(self, specs: list[SweepSpec], what: str) -> list[list[dict]]:
         from ...sweep.execute import execute, read_row
@@ -87,7 +88,25 @@ class Runner:
         self.ran += len(jobs)
         if jobs:
             rows.update(execute(jobs, str(specs[0].source.parent), workers=self.workers))
+        for key, row in rows.items():  # a run that could not run is the study's error, not the law's: said
+            if row["status"] == "failed" and key not in self.failed:
+                self.failed[key] = row["message"]
+                self.log(f"study laws, {what}: run {key} failed: {row['message'][:300]}")
         return [[{**rows[run.key], "seed": run.seed, "key": run.key} for run in spec.runs] for spec in specs]
+
+
+def plan(protocol: Protocol, probes_per_margin: int = 14) -> dict:
+    """The study's run count before any extension: tuning, trade-off probes (about
+    ``probes_per_margin`` per bisection), evaluation (a scenario without random inputs: one run)."""
+    tuned = [law for law in protocol.laws if law.axes]
+    tuning = sum(len(points(law.axes)) for law in tuned) * (len(protocol.tuning_seeds) + len(protocol.delay_seeds))
+    margins = sum(len(law.axes[0].values) for law in tuned) * probes_per_margin
+    n_entries = len(protocol.laws) + sum(law.thesis for law in protocol.laws)
+    seeded = [s for s, (_, changes) in protocol.scenarios.items()
+              if not (changes.get("noise") == {"kind": "none"} and changes.get("disturbance") == {"kind": "none"})]
+    evaluation = n_entries * (len(seeded) * len(protocol.evaluation_seeds) + (len(protocol.scenarios) - len(seeded)))
+    return {"tuning": tuning, "margins": margins, "evaluation": evaluation,
+            "total": tuning + margins + evaluation}
 
 
 # ---------------------------------------------------------------------------
@@ -252,7 +271,7 @@ def evaluate(protocol: Protocol, entry_list: list[Entry], runner: Runner, out: P
     specs, index = [], []
     for scenario, (_, changes) in protocol.scenarios.items():
         for entry in entry_list:
-            specs.append(_spec(f"{entry.name}-{scenario}", entry.law, protocol.evaluation_seeds,
+            specs.append(_spec(f"{entry.name.replace('@', '-')}-{scenario}", entry.law, protocol.evaluation_seeds,
                                {**entry.fixed(), **changes}, out, protocol))
             index.append((scenario, entry.name))
     rows = runner.run(specs, "evaluation")
