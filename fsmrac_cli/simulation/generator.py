@@ -121,8 +121,10 @@ class Layout:
             add(lay.params, b.params())
             add(lay.vstates, b.vector_states())
             add(lay.sparams, b.shared_params())
-            add(lay.sints, b.shared_ints())
-            for name, value in b.constants().items():
+            constants = b.constants()
+            # a shared int that is also a constant (a block written before constants()) is the constant
+            add(lay.sints, {name: v for name, v in b.shared_ints().items() if name not in constants})
+            for name, value in constants.items():
                 if name in f.own:
                     raise TemplateError(f"{type(b).__name__}: name {name!r} declared twice")
                 f.own[name] = str(int(value)) if int(value) >= 0 else f"({int(value)})"
