@@ -14,6 +14,7 @@ Python source, indented as a block body (no leading indentation), with
 
 - one of the block's own names (params, states, shared ..., temporaries listed
   in :attr:`Block.locals`): rendered as ``<role>_<name>``, unique in the kernel;
+  a name of :meth:`Block.constants` is rendered as its integer literal;
 - a *wire*: a name another block (or the engine) publishes with
   :meth:`Block.provides`; e.g. ``{p}``, ``{phi}`` (plant), ``{ail}`` (actuator
   output), ``{p_m}``, ``{phi_m}`` (sensor), ``{uc}``, ``{uad}`` (controller),
@@ -108,6 +109,12 @@ class Block:
         return {}
 
     def shared_ints(self) -> dict[str, int]:
+        return {}
+
+    def constants(self) -> dict[str, int]:
+        """Integers pasted into the code as literals (part of the structure: a new value compiles a new
+        kernel), for what indexes arrays and seldom varies, e.g. a basis part's offset in ``beta``:
+        a literal index lets the compiler drop the negative-index wraparound of every access."""
         return {}
 
     def shared_vectors(self) -> dict[str, np.ndarray]:
