@@ -89,6 +89,9 @@ class ComponentConfig(Section):
         return 0.0
 
     table_fields: typing.ClassVar[tuple[str, ...]] = ()  # the fields that set table_samples
+    #: groups of keys a section gives one of (e.g. ``preset`` or ``wing_rock``): an override
+    #: (``--set``, a sweep axis) that sets one removes the others the file gave
+    alternatives: typing.ClassVar[tuple[tuple[str, ...], ...]] = ()
 
     def label(self) -> str:
         """Words for legends and listings: the model's ``title`` (``model_config``), else the kind."""

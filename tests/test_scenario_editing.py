@@ -8,7 +8,7 @@ import pytest
 from typer.testing import CliRunner
 
 from fsmrac_cli.cli import app
-from fsmrac_cli.config import load_scenario, read_yaml
+from fsmrac_cli.config import Scenario, load_scenario, read_yaml
 from fsmrac_cli.errors import ConfigError
 from fsmrac_cli.plant.presets import PRESETS, THESIS_TERMS, THESIS_WEIGHTS
 from fsmrac_cli.sweep.spec import is_sweep_file, load_sweep
@@ -17,8 +17,14 @@ from conftest import CONFIGS
 
 runner = CliRunner()
 PRESET = "elzebda_nayfeh_mook_25"
-SCENARIOS = sorted(p for p in CONFIGS.rglob("*.yaml") if not is_sweep_file(read_yaml(p, p)))
+SCENARIO_KEYS = {*Scenario.model_fields, "extends"}
+#: every shipped scenario file (not sweep files, not the study protocol)
+SCENARIOS = sorted(p for p in CONFIGS.rglob("*.yaml") if set(read_yaml(p, p)) <= SCENARIO_KEYS)
 SWEEPS = sorted(p for p in CONFIGS.rglob("*.yaml") if is_sweep_file(read_yaml(p, p)))
+
+
+def test_every_shipped_scenario_is_covered():
+    assert len(SCENARIOS) >= 40 and CONFIGS / "challenge.yaml" in SCENARIOS and len(SWEEPS) >= 10
 
 
 def test_the_base_names_the_thesis_preset_and_means_the_thesis_weights():
@@ -65,11 +71,19 @@ def test_null_removes_a_key_so_its_default_applies():
                                        "section with a kind, one of ")
 
 
-def test_both_sources_name_the_command_line_fix():
+def test_one_source_replaces_the_other_but_one_file_may_not_give_both(tmp_path):
+    assert load_scenario(CONFIGS / "challenge.yaml", ["plant.wing_rock=none"]).plant.model()[1] == (0.0,) * 5
+    spelled = load_scenario(CONFIGS / "literature" / "concurrent_learning_acc_2011.yaml", ["plant={preset: thesis}"])
+    assert spelled.plant.model() == (THESIS_TERMS, THESIS_WEIGHTS, 1.0)
+    child = tmp_path / "child.yaml"
+    child.write_text(f"extends: {CONFIGS / 'challenge.yaml'}\nplant: {{wing_rock: [1, 2, 3, 4, 5]}}\n")
+    assert load_scenario(child).plant.wing_rock == (1.0, 2.0, 3.0, 4.0, 5.0)  # replaces the base's preset
+    both = tmp_path / "both.yaml"
+    both.write_text(f"extends: {CONFIGS / 'challenge.yaml'}\nplant: {{preset: thesis, wing_rock: none}}\n")
     with pytest.raises(ConfigError) as error:
-        load_scenario(CONFIGS / "challenge.yaml", ["plant.wing_rock=none"])
+        load_scenario(both)
     assert str(error.value) == (
-        f"{CONFIGS / 'challenge.yaml'}: plant: give either preset or wing_rock, not both. Fix: remove one of them (on "
+        f"{both}: plant: give either preset or wing_rock, not both. Fix: remove one of them (on "
         "the command line: --unset plant.wing_rock or --set plant.preset=null).")
 
 

@@ -7,6 +7,7 @@ import copy
 from pathlib import Path
 from typing import Any, Optional
 
+from ..components import COMPONENTS
 from ..errors import ConfigError, short
 from .reading import MAX_EXTENDS, parse_yaml, read_yaml
 
@@ -44,6 +45,10 @@ def read_resolved(path: Path, _top: Optional[Path] = None, _chain: tuple = ()) -
     if not isinstance(parent, str) or not parent or "\0" in parent or len(parent) > 1024:
         raise ConfigError(f"{path}: extends: must be a file name, got {short(parent)}. Fix: write extends: base.yaml")
     base = read_resolved(path.parent / parent, top, (*_chain, resolved))
+    for field in COMPONENTS:  # a file's choice among alternatives replaces the one it extends
+        mine, theirs = data.get(field), base.get(field)
+        if isinstance(mine, dict) and isinstance(theirs, dict) and mine.get("kind", theirs.get("kind")) == theirs.get("kind"):
+            _drop_alternatives(theirs, field, list(mine))
     return merge(base, data)
 
 
@@ -90,9 +95,24 @@ def _remove(data: dict, path: list[str]) -> None:
     node.pop(path[-1], None)
 
 
+def _drop_alternatives(section: dict, field: str, keys) -> None:
+    """Remove from ``section`` (the component section ``field``) the alternatives of ``keys``
+    (:attr:`~fsmrac_cli.schema.ComponentConfig.alternatives`): the override's choice wins."""
+    registry, default = COMPONENTS[field]
+    kind = section.get("kind", (default or {}).get("kind"))
+    if not isinstance(kind, str) or kind not in registry:
+        return  # validation reports the kind
+    for group in getattr(registry.get(kind).config_model, "alternatives", ()):
+        if any(key in group for key in keys):
+            for other in group:
+                if other not in keys:
+                    section.pop(other, None)
+
+
 def apply_pairs(data: dict, pairs: list, source: Path) -> dict:
     """Apply ``(key path, value, label)`` triples; a dict value for a section merges
-    into it unless its ``kind`` differs (then it replaces the section); ``None`` (``KEY=null``)
+    into it unless its ``kind`` differs (then it replaces the section), and a key of a group of
+    alternatives replaces the others (``plant.preset`` a file's ``plant.wing_rock``); ``None`` (``KEY=null``)
     removes the key before validation, so the field takes its default (a section: the
     default section, e.g. ``plant: {kind: delta_wing_roll}``)."""
     data = copy.deepcopy(data)
@@ -113,8 +133,12 @@ def apply_pairs(data: dict, pairs: list, source: Path) -> dict:
                 )
             node = child
         leaf = path[-1]
+        if len(path) == 2 and path[0] in COMPONENTS and node is data.get(path[0]):
+            _drop_alternatives(node, path[0], [leaf])
         old = node.get(leaf)
         if isinstance(old, dict) and isinstance(value, dict) and value.get("kind", old.get("kind")) == old.get("kind"):
+            if len(path) == 1 and leaf in COMPONENTS:
+                _drop_alternatives(old, leaf, list(value))
             node[leaf] = merge(old, value)
         else:
             node[leaf] = copy.deepcopy(value)  # never alias the caller's value (sweep axes reuse it)

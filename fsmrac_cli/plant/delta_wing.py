@@ -182,6 +182,8 @@ class DeltaWingRollConfig(ComponentConfig):
     :data:`fsmrac_cli.plant.presets.PRESETS` (then leave ``wing_rock`` out).
     """
 
+    alternatives = (("preset", "wing_rock"),)  # --set plant.preset=NAME replaces the file's wing_rock
+
     kind: Literal["delta_wing_roll"] = "delta_wing_roll"
     wing_rock: Optional[Union[tuple[float, float, float, float, float], Literal["none"], WingRockTerms]] = THESIS_WING_ROCK
     preset: Optional[str] = None
