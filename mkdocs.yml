@@ -25,9 +25,11 @@ nav:
       - Adding a component: components.md
       - Plug-ins: plugins.md
       - Adaptive laws of the field: adaptive_laws.md
+      - More laws, the literature's set-ups: laws-new.md
       - HDF5 layout: hdf5.md
       - Python API: api.md
       - Figures: figures.md
-      - Performance: benchmarks.md
+      - Performance (measured): benchmarks.md
+      - "Performance: what bounds each figure": performance.md
       - Layout of the code: layout.md
       - "Architecture: the floors": architecture.md
