@@ -12,21 +12,24 @@ markdown_extensions:
       permalink: true
   - tables
 # Every entry must name an existing file (mkdocs --strict fails otherwise). Pages other
-# helpers add (architecture.md, performance.md, laws.md, ...) go under "Reference" or
-# "Results" when they land.
+# helpers add (performance.md, ...) go under "Reference" or "Results" when they land.
 nav:
   - Home: index.md
   - Commands: commands.md
   - Scenario files: scenarios.md
   - Results:
       - What the results show: results.md
+      - The laws study: laws-study.md
   - Reference:
       - What is simulated, and how: engine.md
       - Adding a component: components.md
       - Plug-ins: plugins.md
       - Adaptive laws of the field: adaptive_laws.md
+      - More laws, the literature's set-ups: laws-new.md
       - HDF5 layout: hdf5.md
       - Python API: api.md
       - Figures: figures.md
-      - Performance: benchmarks.md
+      - Performance (measured): benchmarks.md
+      - "Performance: what bounds each figure": performance.md
       - Layout of the code: layout.md
+      - "Architecture: the floors": architecture.md
