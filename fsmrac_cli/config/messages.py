@@ -20,9 +20,9 @@ def _dotted(loc) -> str:
 def _fix(error: dict, model: Optional[type], field: str) -> str:
     kind, ctx = error["type"], error.get("ctx", {})
     if kind == "missing":
-        return f"add '{field}' (see README, Scenario files)"
+        return f"add '{field}' (see docs/scenarios.md)"
     if kind == "extra_forbidden":
-        allowed = ", ".join(sorted(model.model_fields)) if model is not None else "see README"
+        allowed = ", ".join(sorted(model.model_fields)) if model is not None else "see docs/scenarios.md"
         return f"remove it or correct the spelling; allowed keys here: {allowed}"
     bounds = {"greater_than": ">", "greater_than_equal": ">=", "less_than": "<", "less_than_equal": "<="}
     if kind in bounds:
@@ -33,7 +33,7 @@ def _fix(error: dict, model: Optional[type], field: str) -> str:
     if kind.startswith("float") or kind.startswith("int"):
         return "use a number" if kind.startswith("float") else "use a whole number"
     if kind in ("too_short", "too_long", "tuple_type", "list_type"):
-        return "give the list with the documented number of entries (see README, Scenario files)"
+        return "give the list with the documented number of entries (see docs/scenarios.md)"
     if kind == "literal_error":
         return f"use one of {ctx.get('expected', '')}"
     if kind == "string_pattern_mismatch":
@@ -46,7 +46,7 @@ def _fix(error: dict, model: Optional[type], field: str) -> str:
         return "use a finite number (NaN and infinities are not values of any field)"
     if kind in ("string_too_long", "string_type"):
         return "use a short name of letters, digits, '_', '-' or '.'" if field == "name" else "use a short text"
-    return "see README, Scenario files"
+    return "see docs/scenarios.md"
 
 
 def _owner(model: Optional[type], loc: tuple) -> Optional[type]:

@@ -229,6 +229,6 @@ def read_yaml(path: Path, top: Path) -> dict:
     if not isinstance(data, dict):
         raise ConfigError(
             f"{where}: the top level must be a mapping of keys to values, got {type(data).__name__}. "
-            "Fix: write the scenario as 'key: value' lines (see README, Scenario files)."
+            "Fix: write the scenario as 'key: value' lines (see docs/scenarios.md)."
         )
     return data

@@ -53,7 +53,7 @@ def _component(registry, value, where: str, default_kind=None):
         if "; fix:" in message:  # a component's own validator names its fix
             raise ValueError(f"{place}: {message}") from None
         raise ValueError(f"{place}: {message}, got {first.get('input')!r}; "
-                         "fix: see README, Scenario files") from None
+                         "fix: see docs/scenarios.md") from None
 
 
 class AdaptiveConfig(ComponentConfig):

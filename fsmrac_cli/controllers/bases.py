@@ -45,6 +45,15 @@ class BasisPart(Block):
         return None
 
 
+def known_terms(value: tuple[str, ...], what: str) -> tuple[str, ...]:
+    """``value`` if it is a non-empty list of wing-rock terms of :data:`TERMS`, else the message
+    a term list of a basis part gives (the state basis, the network's inputs)."""
+    unknown = [t for t in value if t not in TERMS]
+    if unknown or not value:
+        raise ValueError(f"unknown or no {what} {unknown}; fix: use terms from {list(TERMS)}")
+    return value
+
+
 class StateConfig(ComponentConfig):
     """``{kind: state, terms: [phi, p, |phi|p, |p|p, p^3]}`` (3.11)."""
 
@@ -54,10 +63,7 @@ class StateConfig(ComponentConfig):
     @field_validator("terms")
     @classmethod
     def _known(cls, value):
-        unknown = [t for t in value if t not in TERMS]
-        if unknown or not value:
-            raise ValueError(f"unknown or no basis terms {unknown}; fix: use terms from {list(TERMS)}")
-        return value
+        return known_terms(value, "basis terms")
 
 
 class StateBasis(BasisPart):

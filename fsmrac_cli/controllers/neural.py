@@ -35,10 +35,10 @@ from typing import Literal
 import numpy as np
 from pydantic import ConfigDict, Field, field_validator
 
-from ..plant.delta_wing import TERMS, term_expr
+from ..plant.delta_wing import term_expr
 from ..schema import ComponentConfig
 from ..simulation.blocks import Bound, Signal
-from .bases import BASES, BasisPart
+from .bases import BASES, BasisPart, known_terms
 from .updates import ERROR_SIZE
 
 #: activation -> (sigma(z), slope from sigma) as template text in {z} and {sg}
@@ -67,10 +67,7 @@ class NeuralConfig(ComponentConfig):
     @field_validator("inputs")
     @classmethod
     def _known(cls, value):
-        unknown = [t for t in value if t not in TERMS]
-        if unknown or not value:
-            raise ValueError(f"unknown or no input terms {unknown}; fix: use terms from {list(TERMS)}")
-        return value
+        return known_terms(value, "input terms")
 
 
 def initial_hidden_weights(config: NeuralConfig) -> np.ndarray:

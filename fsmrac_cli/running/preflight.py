@@ -64,7 +64,7 @@ def preflight(scenario, source: Path) -> list[str]:
     for field in COMPONENTS:
         for text in getattr(scenario, field).preflight(scenario):
             what, _, fix = text.partition("; fix:")
-            problems.append(f"{source}: {field}.{what.strip()}. Fix: {fix.strip() or 'see README'}.")
+            problems.append(f"{source}: {field}.{what.strip()}. Fix: {fix.strip() or 'see docs/scenarios.md'}.")
     if problems:
         return problems
     import warnings
@@ -78,7 +78,7 @@ def preflight(scenario, source: Path) -> list[str]:
     except (ValueError, ArithmeticError, ImportError) as exc:  # LinAlgError is a ValueError
         message = str(exc) if len(str(exc)) <= 2 * MAX_SHOWN else str(exc)[: 2 * MAX_SHOWN] + "..."
         return [f"{source}: controller, reference, actuator: the controller design fails for these values "
-                f"({type(exc).__name__}: {message}). Fix: check those sections (see README, Scenario files)."]
+                f"({type(exc).__name__}: {message}). Fix: check those sections (see docs/scenarios.md)."]
     bad = sorted(name for name, value in vars(law).items() if name != "report" and not _finite(value))
     if bad:
         return [f"{source}: controller, reference, actuator: the controller design gives non-finite "
