@@ -257,13 +257,13 @@ BATCH_CODE = """
 import statistics, sys, time
 from fsmrac_cli.config import load_scenario
 from fsmrac_cli.running import runner
-base = load_scenario(sys.argv[1], ["output.plots=false", "output.traces=none"])
+base = load_scenario(sys.argv[1], ["output.plots=false", "output.traces=none"] + sys.argv[2:])
 def prepared(i):
     s = base.model_copy(update={"noise": base.noise.model_copy(update={"seed": 100 + i}),
                                 "disturbance": base.disturbance.model_copy(update={"seed": 200 + i})})
     return runner.prepare(s)
 runs = [prepared(i) for i in range(64)]
-runner.simulate_batch(runs[:1]); runner.simulate_batch(runs[:4])
+runner.simulate_batch(runs[:1]); runner.simulate_batch(runs[:9])  # compiles kernel_1 and the SIMD kernel
 out = []
 for size in (1, 16, 32, 64):
     best = min(runner.simulate_batch(runs[:size])[0].kernel_seconds * size for _ in range(3 if size > 1 else 7))
@@ -272,10 +272,11 @@ print(" ".join(f"{n}:{rate}" for n, rate in out))
 """
 
 
-def batch_rows():
-    """Monte Carlo throughput (run-steps per second) of one batch call against the run alone, one process."""
-    out = subprocess.run([sys.executable, "-c", BATCH_CODE, str(FSMRAC)], capture_output=True, text=True, cwd=ROOT,
-                         check=True).stdout.split()
+def batch_rows(sets=()):
+    """Monte Carlo throughput (run-steps per second) of one batch call against the run alone, one process
+    (``sets``: scenario overrides, e.g. the rounding that gives the SIMD batch kernel)."""
+    out = subprocess.run([sys.executable, "-c", BATCH_CODE, str(FSMRAC), *sets], capture_output=True, text=True,
+                         cwd=ROOT, check=True).stdout.split()
     return [(int(a), float(b)) for a, b in (item.split(":") for item in out)]
 
 
@@ -286,10 +287,10 @@ from fsmrac_cli.sweep.spec import load_sweep
 from fsmrac_cli.running import runner
 from fsmrac_cli.storage import write_result
 t = time.perf_counter()
-spec = load_sweep(sys.argv[1], None, "0:64", ["output.traces=" + sys.argv[2], "output.decimate=" + sys.argv[3]], Path(tempfile.mkdtemp()))
+spec = load_sweep(sys.argv[1], None, "0:64", ["output.traces=" + sys.argv[2], "output.decimate=" + sys.argv[3]] + sys.argv[4:], Path(tempfile.mkdtemp()))
 validation = time.perf_counter() - t
 t = time.perf_counter(); data = [runner.run_data(runner.prepare(r.scenario)) for r in spec.runs]; prepare = time.perf_counter() - t
-runner.simulate_batch([d.prepared for d in data[:4]], data=data[:4])
+runner.simulate_batch([d.prepared for d in data[:9]], data=data[:9])  # compiles kernel_1 and the SIMD kernel
 t = time.perf_counter(); results = runner.simulate_batch([d.prepared for d in data], data=data); loop = time.perf_counter() - t
 kernel = sum(r.kernel_seconds for r in results)
 directory = Path(tempfile.mkdtemp())
@@ -301,11 +302,11 @@ print(validation, prepare, kernel, loop - kernel, hdf5)
 """
 
 
-def phase_rows(traces: str, decimate: int):
+def phase_rows(traces: str, decimate: int, sets=()):
     """Where the time of 64 challenge runs goes, in one process: sweep expansion and validation,
     component building (gust tables), kernel, signal drawing (command, noise), HDF5 writing."""
-    out = subprocess.run([sys.executable, "-c", PHASES_CODE, str(FSMRAC), traces, str(decimate)], capture_output=True,
-                         text=True, cwd=ROOT, check=True).stdout.split()
+    out = subprocess.run([sys.executable, "-c", PHASES_CODE, str(FSMRAC), traces, str(decimate), *sets],
+                         capture_output=True, text=True, cwd=ROOT, check=True).stdout.split()
     return [float(x) for x in out]
 
 
@@ -431,22 +432,32 @@ def main() -> None:
     lines += [f"| peak memory of the sweep's parent process, {n} runs | {mib:.0f} MiB |" for n, mib in memory]
     print("\n".join(lines[-11:]), flush=True)
 
-    batch = batch_rows()
-    single = batch[0][1]
+    fused = batch_rows()
+    separate = batch_rows(["simulation.fused_multiply_add=false"])
     lines += ["", "## Batches (FS-MRAC challenge, Monte Carlo over gust and noise seeds, one process, one core, "
               "output.traces = none)", "",
-              "| runs per call | run-steps / s | per run alone |", "|---|---|---|"]
-    lines += [f"| {n} | {rate / 1e6:.1f} M | {rate / single:.2f}x |" for n, rate in batch]
-    lines += ["", "Target: >= 2.5x the throughput of a run alone per core at 16 runs per call and more."]
-    print("\n".join(lines[-len(batch) - 2:]), flush=True)
+              "| runs per call | fused multiply-add (default): run-steps / s | per run alone | "
+              "`fused_multiply_add: false` (SIMD lanes): run-steps / s | per run alone | "
+              "per fused run alone |", "|---|---|---|---|---|---|"]
+    lines += [f"| {n} | {a / 1e6:.1f} M | {a / fused[0][1]:.2f}x | {b / 1e6:.1f} M | {b / separate[0][1]:.2f}x | "
+              f"{b / fused[0][1]:.2f}x |" for (n, a), (_, b) in zip(fused, separate)]
+    lines += ["", "Target: >= 2.5x the throughput of a run alone per core at 16 runs per call and more. With "
+              "fused multiply-adds (the default, the shipped traces) a batch runs its runs one after another "
+              "through the scalar kernel; without them, in groups of 8 on SIMD lanes, each run bit-identical "
+              "to it alone (docs/performance.md)."]
+    print("\n".join(lines[-len(fused) - 2:]), flush=True)
 
     cores = os.cpu_count() or 1
     for traces, decimate, extra in (("none", 10, ["--set", "output.traces=none"]),
+                                    ("none", 10, ["--set", "output.traces=none",
+                                                  "--set", "simulation.fused_multiply_add=false"]),
                                     ("all", 100, ["--set", "output.decimate=100"])):
-        validation, build, kern, draw, hdf5 = phase_rows(traces, decimate)
+        validation, build, kern, draw, hdf5 = phase_rows(traces, decimate, extra[3::2])
         big = sweep_1000_rows(extra)
         ideal = 1000 * (kern + draw) / 64 / cores
         label = "output.traces = none" if traces == "none" else "output.decimate = 100"
+        if "simulation.fused_multiply_add=false" in extra:
+            label += ", fused_multiply_add: false (SIMD batches)"
         lines += ["", f"## Sweep of 1000 challenge runs (50 s at 1e-4 s, gust and noise on), {label}, "
                   f"{cores} workers", "",
                   "| what | value |", "|---|---|"]

@@ -11,9 +11,11 @@ from typing import Optional
 
 def warm_kernel(samples: Optional[list[dict]] = None) -> None:
     """Compile (or load from numba's cache) the kernels: the default FS-MRAC loop, and for each
-    scenario dict in ``samples`` its loop alone and in a batch (a tiny run of 5 copies)."""
+    scenario dict in ``samples`` its loop alone and in a batch (a tiny run of SIMD_LANES + 1 copies:
+    one group on the SIMD batch kernel where the scenario has one, and one run through kernel_1)."""
     from .config import scenario_from_dict
     from .running import prepare, simulate, simulate_batch
+    from .simulation.lanes import SIMD_LANES
 
     simulate(scenario_from_dict({"name": "warm", "duration": 0.01, "controller": {"kind": "fsmrac"},
                                  "disturbance": {"kind": "filtered_gust"}}))
@@ -22,7 +24,7 @@ def warm_kernel(samples: Optional[list[dict]] = None) -> None:
             tiny = {**data, "duration": 10 * float(data.get("plant_step", 1e-4)),
                     "output": {**(data.get("output") or {}), "traces": "none"}}
             scenario = scenario_from_dict(tiny, "<warm-up>")
-            simulate_batch([prepare(scenario) for _ in range(5)])
+            simulate_batch([prepare(scenario) for _ in range(SIMD_LANES + 1)])
         except Exception:  # the real run reports any problem
             pass
 

@@ -73,6 +73,10 @@ class SimulationConfig(Section):
     integrator: Literal["rk4", "euler"] = Field(
         "rk4", description="plant + actuator integration at plant_step: classic RK4 (the thesis), or "
                            "explicit Euler x+ = x + h f(x, t) as published codes integrate")
+    fused_multiply_add: bool = Field(
+        True, description="true: a*b + c may round once where the compiler fuses it (the shipped traces); "
+                          "false: every product and sum rounds on its own, so that a batch runs on SIMD lanes "
+                          "(8 runs per instruction stream), bit-identical to each run alone")
 
 
 class Bound(Section):

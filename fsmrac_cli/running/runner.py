@@ -109,7 +109,8 @@ class RunData:
 
 def run_data(prepared: Prepared) -> RunData:
     flat = engine.flatten(prepared.blocks())
-    return RunData(prepared, flat, engine.compiled_for(flat, prepared.scenario.simulation.integrator))
+    simulation = prepared.scenario.simulation
+    return RunData(prepared, flat, engine.compiled_for(flat, simulation.integrator, simulation.fused_multiply_add))
 
 
 def batch_key(data: RunData) -> str:
@@ -290,7 +291,9 @@ def simulate_batch(prepared: Sequence[Prepared], progress: Optional[Callable[[fl
 
 def _call(comp, n_begin, n_end, n_final, h, m, decimate, first_sample, row, X, P, VS, VSO, SP, SI, SV, SVO, SS,
           SSO, TAB, TABN, command, stream, record, wrecord, stop, reason, rows) -> int:
-    """Groups of the widest lane count, then the rest one by one (same templates, same arithmetic)."""
+    """Groups of the widest lane count (the vectorised kernel, simulation/lanes.py), then the rest
+    one by one through kernel_1: the same arithmetic per run. The inputs split along the run axis
+    are copied to contiguous arrays, so each kernel compiles one signature only."""
     n_runs = X.shape[0]
     wide = max(comp.kernels)
     cut = n_runs - n_runs % wide if wide > 1 else 0
@@ -300,10 +303,14 @@ def _call(comp, n_begin, n_end, n_final, h, m, decimate, first_sample, row, X, P
         if part.stop - part.start == 0:
             continue
         SS[:] = shared0
+        whole = part.stop - part.start == n_runs
+        tab, tabn, draws = ((TAB, TABN, stream) if whole else
+                            (np.ascontiguousarray(TAB[:, part]), np.ascontiguousarray(TABN[:, part]),
+                             np.ascontiguousarray(stream[:, part])))
         out = max(out, comp.kernels[lanes](
             n_begin, n_end, n_final, h, m, decimate, first_sample, row,
-            X[part], P[part], VS[part], VSO, SP, SI, SV, SVO, SS, SSO, TAB[:, part], TABN[:, part], command,
-            stream[:, part], record[part], wrecord[part], stop[part], reason[part], rows[part]))
+            X[part], P[part], VS[part], VSO, SP, SI, SV, SVO, SS, SSO, tab, tabn, command,
+            draws, record[part], wrecord[part], stop[part], reason[part], rows[part]))
     return out
 
 

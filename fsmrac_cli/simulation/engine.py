@@ -47,8 +47,11 @@ from pathlib import Path
 from .generator import (ENGINE_SIGNALS, ENGINE_WIRES, FASTMATH, INTEGRATORS, LANES, Flat, Layout,  # noqa: F401
                         Renderer, TemplateError, bound_texts, flatten, generate, structure_key)
 
+from .lanes import SIMD_LANES, soa_kernel
+
 #: modules whose source enters every kernel's hash besides the components' own
-_ENGINE_MODULES = ("fsmrac_cli.simulation.blocks", "fsmrac_cli.simulation.generator")
+_ENGINE_MODULES = ("fsmrac_cli.simulation.blocks", "fsmrac_cli.simulation.generator",
+                   "fsmrac_cli.simulation.lanes", "fsmrac_cli.simulation.lane_rewrite")
 
 
 # ---------------------------------------------------------------------------
@@ -138,15 +141,24 @@ class Compiled:
 _COMPILED: dict[tuple, Compiled] = {}
 
 
-def compiled_for(flat: list[Flat], integrator: str = "rk4") -> Compiled:
-    """The compiled kernel for this structure and integrator (generated, written and imported once
-    per process)."""
-    key = structure_key(flat, integrator)
+def compiled_for(flat: list[Flat], integrator: str = "rk4", fused: bool = True) -> Compiled:
+    """The compiled kernel for this structure, integrator and rounding (generated, written and
+    imported once per process). Without fused multiply-adds the module also holds the SIMD batch
+    kernel (simulation/lanes.py), bit-identical per run to ``kernel_1``; with them a batch runs
+    through ``kernel_1`` (the compiler fuses by context, so the two shapes could round apart)."""
+    key = structure_key(flat, integrator, fused)
     hit = _COMPILED.get(key)
     if hit is not None:
         return hit
     lay = Layout.of(flat)
-    source = generate(lay, integrator)
+    lanes, simd = LANES, ""
+    if not fused:
+        try:
+            simd = soa_kernel(lay, integrator)
+            lanes = LANES + (SIMD_LANES,)
+        except TemplateError:  # a template the rewrite cannot put in lane loops: kernel_1 for batches
+            pass
+    source = generate(lay, integrator, fused, simd)
     modules = {type(f.block).__module__ for f in flat}
     digest = hashlib.sha256((component_sources_hash(modules) + source).encode()).hexdigest()
     directory = cache_dir()
@@ -163,7 +175,7 @@ def compiled_for(flat: list[Flat], integrator: str = "rk4") -> Compiled:
         module = importlib.util.module_from_spec(spec)
         sys.modules[name] = module
         spec.loader.exec_module(module)
-    result = Compiled(lay, source, digest, {lanes: getattr(module, f"kernel_{lanes}") for lanes in LANES}, path,
+    result = Compiled(lay, source, digest, {n: getattr(module, f"kernel_{n}") for n in lanes}, path,
                       bound_texts(lay))
     _COMPILED[key] = result
     return result

@@ -1,0 +1,426 @@
+"""The rewrite of a kernel's per-run code into lane loops (structure of arrays), for the SIMD batch
+kernel of :mod:`.lanes` (see there for the layout, the rules and why each run stays bit-identical)."""
+
+from __future__ import annotations
+
+import ast
+from dataclasses import dataclass, field
+from typing import Union
+
+from .generator import Layout, TemplateError, _indent
+
+_SUFFIX = "__0"
+
+
+@dataclass
+class Group:
+    """One lane loop: statements every run executes, in order."""
+
+    stmts: list[ast.stmt]
+    index: int
+
+
+@dataclass
+class Shared:
+    """A loop or branch the same for every run, with its rewritten bodies; or a shared statement."""
+
+    node: ast.stmt
+    bodies: list[list["Item"]] = field(default_factory=list)
+
+
+Item = Union[Group, Shared]
+
+
+def _names(node: ast.AST) -> set[str]:
+    return {n.id for n in ast.walk(node) if isinstance(n, ast.Name)}
+
+
+def _assigned(node: ast.AST) -> set[str]:
+    """Names a statement binds anywhere inside it (targets, loop variables)."""
+    out: set[str] = set()
+    for n in ast.walk(node):
+        if isinstance(n, ast.Name) and isinstance(n.ctx, ast.Store):
+            out.add(n.id)
+    return out
+
+
+class LaneProgram:
+    """The rewrite of a kernel's per-run code into lane loops over ``L`` runs (see the module doc).
+
+    ``segments`` are the pieces of per-run code (lane-0 source), each rewritten on its own; names
+    shared between segments (states, parameters, temporaries) get their ``LV`` offsets from all of
+    them at once, so :meth:`emit` may only be called after every segment is added.
+    """
+
+    def __init__(self, lay: Layout, L: int) -> None:
+        self.L = L
+        self.vectors = {local + _SUFFIX for local, _, _ in lay.vstates}
+        self.vectors |= {local + "__ld" + _SUFFIX for local, _, _ in lay.vstates}
+        self.tables = {local + _SUFFIX: i for i, (local, _, _) in enumerate(lay.tables)}
+        self.table_sizes = {local + "_n" + _SUFFIX: i for i, (local, _, _) in enumerate(lay.tables)}
+        persistent = [local for local, _, _ in lay.states] + [local for local, _, _ in lay.params]
+        persistent += [local + "__ld" for local, _, _ in lay.states]
+        self.slots: dict[str, int] = {name + _SUFFIX: i for i, name in enumerate(persistent)}
+        self.persistent = set(self.slots)
+        self.int_slots: dict[str, int] = {}
+        #: batch-wide integers the templates may compute indices from (sizes, constants' names)
+        self.int_shared = {local for local, _, _ in lay.sints}
+        self.raw: set[str] = set()      # template temporaries (no suffix) that differ across runs
+        self.segments: list[list[Item]] = []
+        self.groups: list[Group] = []
+        self._parsed: list[list[ast.stmt]] = []
+
+    # -- analysis ---------------------------------------------------------------------------
+    def _per_run_name(self, name: str) -> bool:
+        return name.endswith(_SUFFIX) or name in self.raw
+
+    def _mentions_run(self, node: ast.AST) -> bool:
+        """Whether ``node`` reads or writes anything that differs across runs (a vector's
+        ``.shape`` does not: it is the same for every run of a batch)."""
+        shape_of = {id(n.value) for n in ast.walk(node)
+                    if isinstance(n, ast.Attribute) and n.attr == "shape" and isinstance(n.value, ast.Name)}
+        return any(isinstance(n, ast.Name) and id(n) not in shape_of and self._per_run_name(n.id)
+                   for n in ast.walk(node))
+
+    def _is_shared_control(self, stmt: ast.stmt) -> bool:
+        if isinstance(stmt, ast.For):
+            return not stmt.orelse and isinstance(stmt.target, ast.Name) and not self._mentions_run(stmt.iter) \
+                and not self._per_run_name(stmt.target.id)
+        if isinstance(stmt, ast.If):
+            return not self._mentions_run(stmt.test)
+        return False
+
+    def _collect_raw(self, stmts: list[ast.stmt], per_run_branch: bool = False) -> bool:
+        """Add the template temporaries whose value differs across runs: set from a per-run value,
+        or set inside a branch whose condition differs across runs. A loop variable is per-run
+        only if its range is."""
+        changed = False
+        for stmt in stmts:
+            new: set[str] = set()
+            if isinstance(stmt, (ast.Assign, ast.AugAssign, ast.AnnAssign)):
+                if per_run_branch or self._mentions_run(stmt.value):
+                    targets = stmt.targets if isinstance(stmt, ast.Assign) else [stmt.target]
+                    new = {n.id for t in targets for n in ast.walk(t)
+                           if isinstance(n, ast.Name) and isinstance(n.ctx, ast.Store)}
+            elif isinstance(stmt, ast.For):
+                if self._mentions_run(stmt.iter):
+                    new = {n for n in _assigned(stmt.target)}
+                changed |= self._collect_raw(stmt.body, per_run_branch)
+            elif isinstance(stmt, ast.If):
+                branch = per_run_branch or self._mentions_run(stmt.test)
+                changed |= self._collect_raw(stmt.body, branch)
+                changed |= self._collect_raw(stmt.orelse, branch)
+            elif isinstance(stmt, ast.While):
+                changed |= self._collect_raw(stmt.body, True)
+            new = {n for n in new if not n.endswith(_SUFFIX)} - self.raw
+            if new:
+                self.raw |= new
+                changed = True
+        return changed
+
+    def add(self, source: str) -> int:
+        """Add a segment of per-run code (lane-0 source); returns its number for :meth:`emit`."""
+        self._parsed.append(ast.parse(source).body if source.strip() else [])
+        return len(self._parsed) - 1
+
+    def _split(self, stmts: list[ast.stmt]) -> list[Item]:
+        out: list[Item] = []
+        for stmt in stmts:
+            if self._is_shared_control(stmt):
+                bodies = [self._split(stmt.body)] + ([self._split(stmt.orelse)] if isinstance(stmt, ast.If) else [])
+                out.append(Shared(stmt, bodies))
+            elif self._mentions_run(stmt):
+                if _branches(stmt):
+                    group = Group([stmt], len(self.groups))
+                    self.groups.append(group)
+                    out.append(group)
+                    out.append(Shared(ast.Pass()))   # the next statements start a new lane loop
+                elif out and isinstance(out[-1], Group):
+                    out[-1].stmts.append(stmt)
+                else:
+                    group = Group([stmt], len(self.groups))
+                    self.groups.append(group)
+                    out.append(group)
+            else:
+                out.append(Shared(stmt))
+        return out
+
+    def finish(self) -> None:
+        """Classify every name of every segment; decide which per-run scalars need an ``LV`` slot."""
+        while any(self._collect_raw(stmts) for stmts in self._parsed):
+            pass
+        self.segments = [self._split(stmts) for stmts in self._parsed]
+        where: dict[str, set[int]] = {}
+        for group in self.groups:
+            for stmt in group.stmts:
+                for name in _names(stmt):
+                    if self._per_run_name(name):
+                        where.setdefault(name, set()).add(group.index)
+        self.local: dict[str, int] = {}
+        self._assignments = [n for g in self.groups for st in g.stmts for n in ast.walk(st)
+                             if isinstance(n, (ast.Assign, ast.AugAssign))]
+        for name, groups in where.items():
+            if name in self.vectors or name in self.tables or name in self.table_sizes or name in self.persistent:
+                continue
+            if name in ("run" + _SUFFIX, "alive" + _SUFFIX):
+                continue
+            only = next(iter(groups))
+            if name in self.raw:
+                # a template's own temporary (e.g. a loop's w_new): a register of its one lane loop
+                if len(groups) > 1:
+                    raise TemplateError(f"the template temporary {name!r} is used in two lane loops: "
+                                        "name it in the block's locals")
+                self.local[name] = only
+            elif len(groups) == 1 and self._first_is_store(self.groups[only].stmts, name):
+                self.local[name] = only
+            elif self._is_int(name):
+                self.int_slots[name] = len(self.int_slots)
+            else:
+                self.slots[name] = len(self.slots)
+
+    def _is_int(self, name: str, seen: frozenset = frozenset()) -> bool:
+        """Whether every value assigned to ``name`` is an integer (an index kept across lane loops:
+        it goes to the integer array ``LI``, since ``LV`` holds floats)."""
+        values = []
+        for node in self._assignments:
+            targets = node.targets if isinstance(node, ast.Assign) else [node.target]
+            if any(isinstance(t, ast.Name) and t.id == name for t in targets):
+                values.append(node.value)
+        return bool(values) and all(self._int_expr(v, seen | {name}) for v in values)
+
+    def _int_expr(self, node: ast.expr, seen: frozenset) -> bool:
+        if isinstance(node, ast.Constant):
+            return isinstance(node.value, int) and not isinstance(node.value, bool)
+        if isinstance(node, ast.Call) and isinstance(node.func, ast.Name):
+            return node.func.id in ("int", "len")
+        if isinstance(node, ast.Subscript) and isinstance(node.value, ast.Attribute):
+            return node.value.attr == "shape"
+        if isinstance(node, ast.BinOp) and isinstance(node.op, (ast.Add, ast.Sub, ast.Mult, ast.FloorDiv, ast.Mod)):
+            return self._int_expr(node.left, seen) and self._int_expr(node.right, seen)
+        if isinstance(node, ast.UnaryOp) and isinstance(node.op, ast.USub):
+            return self._int_expr(node.operand, seen)
+        if isinstance(node, ast.Name):
+            return node.id not in seen and self._is_int(node.id, seen) if node.id.endswith(_SUFFIX) \
+                else node.id in self.int_shared
+        return False
+
+    @staticmethod
+    def _first_is_store(stmts: list[ast.stmt], name: str) -> bool:
+        """Whether the first statement of a lane loop that mentions ``name`` sets it unconditionally
+        without reading it (then the name can be a register of that loop)."""
+        for stmt in stmts:
+            if name not in _names(stmt):
+                continue
+            if isinstance(stmt, ast.Assign) and name not in _names(stmt.value):
+                return any(isinstance(t, ast.Name) and t.id == name for t in stmt.targets)
+            if isinstance(stmt, ast.For) and isinstance(stmt.target, ast.Name) and stmt.target.id == name:
+                return name not in _names(stmt.iter)
+            return False
+        return False
+
+    # -- emission ----------------------------------------------------------------------------
+    def emit(self, segment: int) -> str:
+        return "\n".join(self._emit_items(self.segments[segment]))
+
+    def _emit_items(self, items: list[Item]) -> list[str]:
+        lines: list[str] = []
+        for item in items:
+            if isinstance(item, Group):
+                rewriter = _Rewrite(self)
+                body = []
+                for stmt in item.stmts:
+                    done = rewriter.visit(_copy(stmt))
+                    for part in done if isinstance(done, list) else [done]:
+                        body.append(ast.unparse(ast.fix_missing_locations(part)))
+                body = [b for b in body if b.strip() != "pass"]
+                if body:
+                    lines.append(f"for l in range({self.L}):")
+                    lines.append(_indent("\n".join(body), 1).rstrip("\n"))
+            elif not item.bodies:
+                if not isinstance(item.node, ast.Pass):
+                    lines.append(ast.unparse(item.node))
+            else:
+                node = item.node
+                if isinstance(node, ast.For):
+                    lines.append(f"for {ast.unparse(node.target)} in {self._shared_text(node.iter)}:")
+                    lines.append(_indent("\n".join(self._emit_items(item.bodies[0]) or ["pass"]), 1).rstrip("\n"))
+                else:
+                    lines.append(f"if {self._shared_text(node.test)}:")
+                    lines.append(_indent("\n".join(self._emit_items(item.bodies[0]) or ["pass"]), 1).rstrip("\n"))
+                    if item.bodies[1]:
+                        lines.append("else:")
+                        lines.append(_indent("\n".join(self._emit_items(item.bodies[1])), 1).rstrip("\n"))
+        return lines
+
+    def _shared_text(self, expr: ast.expr) -> str:
+        """A condition or range the same for every run (it may read a vector's ``.shape``)."""
+        return ast.unparse(ast.fix_missing_locations(_Rewrite(self).visit(_copy_expr(expr))))
+
+    @property
+    def n_slots(self) -> int:
+        return len(self.slots)
+
+
+#: calls that compile to a branch-free instruction (abs, min, max, sqrt: a select or one
+#: instruction; math's transcendental functions are LLVM intrinsics, calls without branches)
+_STRAIGHT_CALLS = {"abs", "min", "max", "float", "int", "bool"}
+#: statements (the ``if`` itself included) up to which a per-run branch stays inside its lane loop
+_SHORT_BRANCH = 6
+
+
+def _branches(stmt: ast.stmt) -> bool:
+    """Whether a per-run statement holds control flow the scalar kernel keeps as branches (a loop,
+    an ``if`` around calls or loops, a call of a compiled helper, which has its own branches): it
+    gets a lane loop of its own, so that the straight code around it vectorises."""
+    if isinstance(stmt, (ast.For, ast.While)):
+        return True
+    if isinstance(stmt, ast.If) and sum(isinstance(n, ast.stmt) for n in ast.walk(stmt)) > _SHORT_BRANCH:
+        return True                  # a long branch (e.g. a run stopping): not if-converted either
+    for node in ast.walk(stmt):
+        if isinstance(node, ast.Call):
+            fn = node.func
+            if isinstance(fn, ast.Name) and fn.id in _STRAIGHT_CALLS:
+                continue
+            if isinstance(fn, ast.Name) or isinstance(stmt, ast.If):
+                return True          # a helper function, or a call inside a branch (not if-converted)
+        if isinstance(node, (ast.For, ast.While)):
+            return True
+    return False
+
+
+def _copy(node: ast.AST) -> ast.AST:
+    return ast.parse(ast.unparse(node)).body[0]
+
+
+def _copy_expr(node: ast.expr) -> ast.expr:
+    return ast.parse(ast.unparse(node), mode="eval").body
+
+
+def _lane() -> ast.Name:
+    return ast.Name("l", ast.Load())
+
+
+def _run_index() -> ast.expr:
+    return ast.BinOp(ast.Name("base", ast.Load()), ast.Add(), _lane())
+
+
+class _Rewrite(ast.NodeTransformer):
+    """One statement of a lane loop: per-run names to their lane's element."""
+
+    def __init__(self, program: LaneProgram) -> None:
+        self.p = program
+
+    def visit_Attribute(self, node: ast.Attribute):
+        if node.attr == "shape" and isinstance(node.value, ast.Name) and node.value.id in self.p.vectors:
+            return ast.Attribute(ast.Name(_vector(node.value.id), ast.Load()), "shape", node.ctx)
+        return self.generic_visit(node)
+
+    def visit_Subscript(self, node: ast.Subscript):
+        value = node.value
+        if isinstance(value, ast.Name) and value.id in self.p.vectors:
+            index = self.visit(node.slice)
+            return ast.Subscript(ast.Name(_vector(value.id), ast.Load()), ast.Tuple([index, _lane()], ast.Load()),
+                                 node.ctx)
+        if isinstance(value, ast.Name) and value.id in self.p.tables:
+            index = self.visit(node.slice)
+            return ast.Subscript(ast.Name("TAB", ast.Load()),
+                                 ast.Tuple([ast.Constant(self.p.tables[value.id]), _run_index(), index], ast.Load()),
+                                 node.ctx)
+        return self.generic_visit(node)
+
+    def _through_copies(self, stmt: ast.stmt, expressions: list[ast.AST]):
+        """A statement that passes a whole per-run vector to a helper: the helper gets a contiguous
+        copy of the lane's column (a compiled helper may need contiguity, e.g. ``reshape``), copied
+        back after the statement (the helper may write into it)."""
+        vectors: list[str] = []
+        for expr in expressions:
+            for node in ast.walk(expr):
+                if isinstance(node, ast.Call):
+                    for i, arg in enumerate(node.args):
+                        if isinstance(arg, ast.Name) and arg.id in self.p.vectors:
+                            if arg.id not in vectors:
+                                vectors.append(arg.id)
+                            node.args[i] = ast.Name(_vector(arg.id) + "c", ast.Load())
+        if not vectors:
+            return None
+        targets = stmt.targets if isinstance(stmt, ast.Assign) else [getattr(stmt, "target", None)]
+        if any(isinstance(n, ast.Name) and n.id in vectors for t in targets if t is not None for n in ast.walk(t)):
+            raise TemplateError("a statement writes a vector it also passes to a helper")
+        column = [ast.Slice(), _lane()]
+        before = [ast.Assign([ast.Name(_vector(v) + "c", ast.Store())],
+                             ast.Call(ast.Attribute(ast.Name("np", ast.Load()), "ascontiguousarray", ast.Load()),
+                                      [ast.Subscript(ast.Name(_vector(v), ast.Load()),
+                                                     ast.Tuple(list(column), ast.Load()), ast.Load())], []))
+                  for v in vectors]
+        after = [ast.Assign([ast.Subscript(ast.Name(_vector(v), ast.Load()), ast.Tuple(list(column), ast.Load()),
+                                           ast.Store())], ast.Name(_vector(v) + "c", ast.Load())) for v in vectors]
+        return before + [self.generic_visit(stmt)] + after
+
+    def visit_Expr(self, node: ast.Expr):
+        return self._through_copies(node, [node.value]) or self.generic_visit(node)
+
+    def visit_AugAssign(self, node: ast.AugAssign):
+        return self._through_copies(node, [node.value]) or self.generic_visit(node)
+
+    def visit_If(self, node: ast.If):
+        if self._through_copies(node, [node.test]) is not None:
+            raise TemplateError("a condition passes a whole vector to a helper")
+        return self.generic_visit(node)
+
+    def visit_Call(self, node: ast.Call):
+        # the engine's table lookup reads the lane's row in place (a row view per call would cost
+        # two reference-count calls per lookup)
+        if isinstance(node.func, ast.Name) and node.func.id == "table_value" and len(node.args) == 4 \
+                and isinstance(node.args[1], ast.Name) and node.args[1].id in self.p.tables:
+            t, table, size, step = node.args
+            return ast.Call(ast.Name("table_value_row", ast.Load()),
+                            [self.visit(t), ast.Name("TAB", ast.Load()), ast.Constant(self.p.tables[table.id]),
+                             _run_index(), self.visit(size), self.visit(step)], [])
+        return self.generic_visit(node)
+
+    def visit_Assign(self, node: ast.Assign):
+        copied = self._through_copies(node, [node.value])
+        if copied is not None:
+            return copied
+        # a table's or vector's binding at load time: tables are read in place, vectors copied below
+        if len(node.targets) == 1 and isinstance(node.targets[0], ast.Name):
+            name = node.targets[0].id
+            if name in self.p.tables or name in self.p.table_sizes:
+                return ast.Pass()
+            if name in self.p.vectors:
+                target = ast.Subscript(ast.Name(_vector(name), ast.Load()),
+                                       ast.Tuple([ast.Slice(), _lane()], ast.Load()), ast.Store())
+                return ast.Assign([target], self.visit(node.value))
+            if name == "run" + _SUFFIX:
+                return ast.Pass()
+        return self.generic_visit(node)
+
+    def visit_Name(self, node: ast.Name):
+        name = node.id
+        p = self.p
+        if name == "run" + _SUFFIX:
+            return _run_index()
+        if name == "alive" + _SUFFIX:
+            return ast.Subscript(ast.Name("AL", ast.Load()), _lane(), node.ctx)
+        if name in p.vectors:
+            if isinstance(node.ctx, ast.Store):
+                raise TemplateError(f"a template rebinds the vector {name!r}")
+            return ast.Subscript(ast.Name(_vector(name), ast.Load()), ast.Tuple([ast.Slice(), _lane()], ast.Load()),
+                                 ast.Load())
+        if name in p.tables:
+            return ast.Subscript(ast.Name("TAB", ast.Load()),
+                                 ast.Tuple([ast.Constant(p.tables[name]), _run_index()], ast.Load()), ast.Load())
+        if name in p.table_sizes:
+            return ast.Subscript(ast.Name("TABN", ast.Load()),
+                                 ast.Tuple([ast.Constant(p.table_sizes[name]), _run_index()], ast.Load()), ast.Load())
+        if name in p.slots:
+            offset = ast.BinOp(ast.Constant(p.slots[name] * p.L), ast.Add(), _lane())
+            return ast.Subscript(ast.Name("LV", ast.Load()), offset, node.ctx)
+        if name in p.int_slots:
+            offset = ast.BinOp(ast.Constant(p.int_slots[name] * p.L), ast.Add(), _lane())
+            return ast.Subscript(ast.Name("LI", ast.Load()), offset, node.ctx)
+        return node
+
+
+def _vector(name: str) -> str:
+    return name[: -len(_SUFFIX)] + "__v"

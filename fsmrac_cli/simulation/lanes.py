@@ -1,0 +1,190 @@
+"""Structure-of-arrays kernels for batches: the runs of a group advance in lockstep with the run
+index innermost in every per-run array, so that LLVM vectorises each statement across the runs
+(SIMD lanes, issue 18).
+
+The per-run code is rendered once, for lane 0, exactly as the scalar kernel's (its names end in
+``__0``), and then rewritten statement by statement (:class:`LaneProgram`):
+
+- a maximal sequence of per-run statements becomes one loop ``for l in range(L)``; a loop or an
+  ``if`` whose condition is the same for every run (``for q in range({N})``) stays outside and the
+  rewrite goes on inside it, so that the lane loop is always the innermost loop;
+- a per-run scalar that lives beyond one lane loop (every state and parameter, a temporary read in
+  two loops) is an element of one array, ``LV[c + l]`` with ``c`` a literal: one base pointer and
+  constant distances, so the vectoriser needs no alias checks between them; a temporary of one lane
+  loop stays a register, as in the scalar kernel;
+- a per-run vector ``v`` (e.g. the weights) is an ``(n, L)`` array: ``v[i]`` becomes ``v[i, l]``;
+- a branch whose condition differs across runs stays a branch inside the lane loop: LLVM turns the
+  short ones into masked selects.
+
+Divergence is per run: a run that fails a bound stops alone (its step, reason, states and vector
+states stored at once, as the run alone stores them when it stops), and its lane goes on computing
+from the states it had at the start of the chunk, so that its numbers stay finite and harmless;
+it is never recorded or stored again.
+
+Every lane does the arithmetic of the scalar kernel, statement by statement and in the same order.
+That makes a run in a batch bit-identical to the run alone only if every operation is rounded on its
+own: with FMA contraction LLVM fuses a product into a sum by context (how many uses the product has
+in its basic block, what the SLP vectoriser pairs in the scalar kernel), so the two shapes of code
+fuse different products and differ in the last bits (measured: the wing-rock moment of the challenge
+at its third step). The SIMD kernel is therefore generated only for
+``simulation.fused_multiply_add: false`` (no fastmath flag in either kernel: IEEE 754 rounding of
+each operation, which no vectorisation changes); with the default, batches run through ``kernel_1``.
+tests/test_lanes.py checks the identity, with divergences inside a group and across chunks.
+"""
+
+from __future__ import annotations
+
+import re
+
+from .generator import HELPERS, INTEGRATORS, Layout, Renderer, _indent, ordered_bounds, record_lines, shared_slot_code, \
+    slot_code, store_lines, stream_lines
+from .lane_rewrite import LaneProgram
+
+#: the engine's table lookup (generator.HELPERS, one formula) on row ``row`` of table ``which`` of TAB,
+#: read in place: a row view per lookup would cost two reference-count calls in the SIMD loops
+ROW_HELPERS = re.sub(r"\btable\[", "tables[which, row, ", HELPERS.replace(
+    "def table_value(t, table, n, step):", "def table_value_row(t, tables, which, row, n, step):"))
+
+#: runs per group of the vectorised batch kernel: two AVX2 vectors of four doubles per statement
+SIMD_LANES = 8
+
+
+# ---------------------------------------------------------------------------
+# the vectorised batch kernel
+# ---------------------------------------------------------------------------
+def _check_source(lay: Layout, rd: Renderer) -> str:
+    """Lane-0 source of the divergence check: the first failing bound's number, then (once) the
+    run's stop, reason and states stored as a run alone stores them, and its lane restarted from
+    the chunk's start so that it stays finite."""
+    bounds = ordered_bounds(lay)
+    if not bounds:
+        return ""
+    lines = ["bad__0 = -1"]
+    for i, (f, b) in enumerate(bounds):
+        lines += [f"{'if' if i == 0 else 'elif'} not ({rd.render(f, b.expr, None, 0)}):", f"    bad__0 = {i}"]
+    lines += ["if bad__0 >= 0:", "    if alive__0:", "        stop[run__0] = n + 1", "        reason[run__0] = bad__0",
+              "        alive__0 = False"]
+    lines += ["        " + x for x in _store_all(lay)]
+    lines += [f"    {local}__0 = {local}__ld__0" for local, _, _ in lay.states]
+    lines += [f"    {local}__0[:] = {local}__ld__0" for local, _, _ in lay.vstates]
+    return "\n".join(lines)
+
+
+def _store_all(lay: Layout) -> list[str]:
+    """Lane-0 source storing a run's scalar and vector states (vectors are copies in a batch)."""
+    return store_lines(lay, 0) + [f"VS[run__0, VSO[{i}]:VSO[{i + 1}]] = {local}__0"
+                                  for i, (local, _, _) in enumerate(lay.vstates)]
+
+
+def soa_kernel(lay: Layout, integrator: str, L: int = SIMD_LANES) -> str:
+    """Source of ``kernel_<L>``: groups of ``L`` runs, structure of arrays (see the module doc).
+    Same arguments as the scalar ``kernel_1``; the number of runs must be a multiple of ``L``.
+
+    Raises :class:`TemplateError` if a template cannot be rewritten into lane loops (the batch
+    then runs its runs one after another through ``kernel_1``).
+    """
+    rd = Renderer(lay)
+    nl = "\n"
+    program = LaneProgram(lay, L)
+    load = [x for x in (f"{local}__0 = X[run__0, {i}]" for i, (local, _, _) in enumerate(lay.states))]
+    load = ["alive__0 = stop[run__0] < 0"] + load
+    load += [f"{local}__0 = P[run__0, {i}]" for i, (local, _, _) in enumerate(lay.params)]
+    load += [f"{local}__0 = VS[run__0, VSO[{i}]:VSO[{i + 1}]]" for i, (local, _, _) in enumerate(lay.vstates)]
+    load += [f"{local}__ld__0 = {local}__0" for local, _, _ in lay.states]
+    load += [f"{local}__ld__0[:] = {local}__0" for local, _, _ in lay.vstates]
+    seg = {
+        "load": program.add(nl.join(load)),
+        "run_setup": program.add(slot_code(lay, rd, "run_setup", 0)),
+        "sample": program.add(nl.join(stream_lines(lay, 0) + [slot_code(lay, rd, "sample", 0)])),
+        "instant": program.add(nl.join(x for x in (slot_code(lay, rd, "instant", 0),
+                                                   slot_code(lay, rd, "accumulate", 0)) if x)),
+        "record": program.add("if alive__0:" + nl + _indent(nl.join(record_lines(lay, rd, 0)), 1)),
+        "step": program.add(nl.join(x for x in (slot_code(lay, rd, "step_pre", 0),
+                                                INTEGRATORS[integrator](lay, rd, [0]),
+                                                slot_code(lay, rd, "step_post", 0)) if x)),
+        "check": program.add(_check_source(lay, rd)),
+        "store": program.add("if alive__0:" + nl + _indent(nl.join(_store_all(lay)), 1)),
+    }
+    program.finish()
+    code = {name: program.emit(i) for name, i in seg.items()}
+
+    def shared_slot(name: str) -> str:
+        return shared_slot_code(lay, rd, name)
+
+    shared = ([f"{local} = SP[{i}]" for i, (local, _, _) in enumerate(lay.sparams)]
+              + [f"{local} = SI[{i}]" for i, (local, _, _) in enumerate(lay.sints)]
+              + [f"{local} = SV[SVO[{i}]:SVO[{i + 1}]]" for i, (local, _, _) in enumerate(lay.svectors)])
+    shared_state = [f"{local} = S[SSO[{i}]:SSO[{i + 1}]]" for i, (local, _, _) in enumerate(lay.sstates)]
+    arrays = [f"LV = np.zeros({max(1, program.n_slots) * L})", f"AL = np.zeros({L}, dtype=np.bool_)"]
+    if program.int_slots:
+        arrays.append(f"LI = np.zeros({len(program.int_slots) * L}, dtype=np.int64)")
+    for i, (local, _, _) in enumerate(lay.vstates):
+        arrays += [f"{local}__v = np.zeros((VSO[{i + 1}] - VSO[{i}], {L}))",
+                   f"{local}__ld__v = np.zeros((VSO[{i + 1}] - VSO[{i}], {L}))"]
+    return ROW_HELPERS + f'''
+@njit(cache=True, fastmath=FASTMATH, error_model="numpy")
+def kernel_{L}(n_begin, n_end, n_final, h, m, decimate, sample_begin, row_begin,
+           X, P, VS, VSO, SP, SI, SV, SVO, SS, SSO, TAB, TABN, command, STREAM,
+           record, wrecord, stop, reason, rows):
+    """Advance instants n_begin <= n < n_end of the runs not stopped, in groups of {L} runs in
+    lockstep, structure of arrays (fsmrac_cli.simulation.lanes; the number of runs a multiple of
+    {L}). Returns the next record row."""
+    dt = m * h
+    hh = 0.5 * h
+    h6 = h / 6.0
+    n_groups = X.shape[0] // {L}
+{_indent(nl.join(shared), 1)}
+{_indent(nl.join(arrays), 1)}
+    row_end = row_begin
+    S0 = SS.copy()
+    for g in range(n_groups):
+        base = g * {L}
+{_indent(code["load"], 2)}
+        if not AL.any():
+            continue
+        S = S0.copy()
+{_indent(nl.join(shared_state), 2)}
+        n = n_begin
+        k = n_begin // m
+        j = 0
+        r = 0.0
+{_indent(shared_slot("shared_setup"), 2)}
+{_indent(code["run_setup"], 2)}
+        sample_count = 0
+        record_count = (decimate - n_begin % decimate) % decimate
+        row = row_begin
+        complete = False
+        dead = False
+        for n in range(n_begin, n_end):
+            sampling = sample_count == 0
+            if sampling:
+                sample_count = m
+                j = k - sample_begin
+                r = command[j]
+{_indent(shared_slot("shared_sample"), 4)}
+{_indent(code["sample"], 4)}
+{_indent(code["instant"], 3)}
+            if record_count == 0:
+{_indent(code["record"], 4)}
+                record_count = decimate
+                row += 1
+            record_count -= 1
+            if n == n_final:
+                complete = True
+                break
+{_indent(code["step"], 3)}
+{_indent(code["check"], 3)}
+            if sampling:
+{_indent(shared_slot("shared_sample_end"), 4)}
+                k += 1
+            sample_count -= 1
+{_indent(shared_slot("shared_step"), 3)}
+            if not AL.any():
+                dead = True
+                break
+        if complete or not dead:
+            SS[:] = S
+            row_end = row
+{_indent(code["store"], 2)}
+    return row_end
+'''

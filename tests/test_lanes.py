@@ -1,0 +1,78 @@
+"""The SIMD batch kernel (simulation/lanes.py): with ``simulation.fused_multiply_add: false`` a batch
+runs in groups of SIMD_LANES runs, structure of arrays, and every run stays bit-identical to the run
+alone, chunked or not, including runs that diverge inside a group; the default (fused) keeps the
+shipped traces and has no SIMD kernel."""
+
+import re
+
+import numpy as np
+import pytest
+
+from fsmrac_cli.running import prepare, runner, simulate, simulate_batch
+from fsmrac_cli.simulation.lanes import SIMD_LANES
+
+from conftest import make
+from test_engine import assert_same_run
+
+SEPARATE = {"fused_multiply_add": False}
+
+
+def _runs(n: int, diverging: tuple[int, ...] = (), **changes) -> list:
+    """``n`` challenge runs of 3 s with their own seeds; those in ``diverging`` use the as-written
+    gamma-sigma leakage, which drives the aileron past its bound at 2.9 s."""
+    out = []
+    for i in range(n):
+        controller = {"kind": "fsmrac", "leakage": "gamma_sigma"} if i in diverging else {}
+        out.append(make(duration=3.0, noise={"seed": 10 + i}, disturbance={"seed": 20 + i},
+                        simulation=SEPARATE, **({"controller": controller} if controller else {}), **changes))
+    return out
+
+
+def test_a_batch_on_simd_lanes_equals_each_run_alone_bit_for_bit_with_divergences_inside():
+    """Ten runs: one group of eight on the SIMD kernel (runs 2 and 5 diverge inside it), then two
+    through kernel_1; each equals the run alone in every signal, weight, metric and status."""
+    scenarios = _runs(10, diverging=(2, 5))
+    data = runner.run_data(prepare(scenarios[0]))
+    assert SIMD_LANES in data.compiled.kernels and f"def kernel_{SIMD_LANES}(" in data.compiled.source
+    batch = simulate_batch([prepare(s) for s in scenarios])
+    assert [r.status for r in batch] == ["ok", "ok", "diverged", "ok", "ok", "diverged", "ok", "ok", "ok", "ok"]
+    assert batch[2].divergence_reason.startswith("|aileron|")
+    for scenario, in_batch in zip(scenarios, batch):
+        assert_same_run(simulate(scenario), in_batch)
+
+
+def test_simd_lanes_across_chunk_boundaries_equal_the_run_alone(monkeypatch):
+    """Chunks of 777 samples (the lanes' states go back to the arrays and return at odd places)."""
+    scenarios = _runs(SIMD_LANES, diverging=(3,))
+    alone = [simulate(s) for s in scenarios]
+    monkeypatch.setattr(runner, "CHUNK_SAMPLES", 777)
+    for single, in_batch in zip(alone, simulate_batch([prepare(s) for s in scenarios])):
+        assert_same_run(single, in_batch)
+
+
+def test_the_default_fuses_multiply_adds_and_batches_through_the_scalar_kernel():
+    data = runner.run_data(prepare(make(duration=1.0)))
+    assert set(data.compiled.kernels) == {1}
+    assert "FASTMATH = set(['contract'])" in data.compiled.source and "def kernel_8(" not in data.compiled.source
+    separate = runner.run_data(prepare(make(duration=1.0, simulation=SEPARATE)))
+    assert "FASTMATH = set([])" in separate.compiled.source
+
+
+def test_separate_rounding_changes_only_the_last_bits():
+    """The two roundings differ (so the switch is real) by no more than accumulated round-off."""
+    fused = simulate(make(duration=10.0))
+    separate = simulate(make(duration=10.0, simulation=SEPARATE))
+    difference = np.abs(fused.signals["roll_angle"] - separate.signals["roll_angle"])
+    assert 0.0 < difference.max() < 1e-12
+    assert fused.metrics["rms_error_deg"] == pytest.approx(separate.metrics["rms_error_deg"], rel=1e-9)
+
+
+def test_the_lane_loop_is_innermost_and_temporaries_of_one_loop_stay_registers():
+    """The rewrite keeps a loop that is the same for every run outside and puts the lane loop inside
+    it (so that LLVM vectorises across runs), and a per-run temporary read only in its own lane loop
+    is a local, not an array element."""
+    source = runner.run_data(prepare(make(duration=1.0, simulation=SEPARATE))).compiled.source
+    simd = source[source.index(f"def kernel_{SIMD_LANES}("):]
+    assert re.search(r"for i in range\(ctl_W__v\.shape\[0\]\):\n\s+for l in range\(8\):\n\s+w_new = ", simd)
+    assert re.search(r"\n\s+k1_plant_p__0 = LV\[\d+ \+ l\] \* LV\[\d+ \+ l\]", simd)
+    assert "ctl_W__0" not in simd and "run__0" not in simd
