@@ -76,3 +76,23 @@ def test_the_lane_loop_is_innermost_and_temporaries_of_one_loop_stay_registers()
     assert re.search(r"for i in range\(ctl_W__v\.shape\[0\]\):\n\s+for l in range\(8\):\n\s+w_new = ", simd)
     assert re.search(r"\n\s+k1_plant_p__0 = LV\[\d+ \+ l\] \* LV\[\d+ \+ l\]", simd)
     assert "ctl_W__0" not in simd and "run__0" not in simd
+
+
+def test_the_branch_free_row_lookup_equals_table_value_bit_for_bit():
+    """The SIMD kernel's table lookup against the scalar kernel's, inside, at the held end, past it,
+    on one-entry and empty tables."""
+    from numba import njit
+
+    from fsmrac_cli.simulation import generator, lanes
+
+    scope = {"njit": njit}
+    exec(generator.HELPERS + lanes.ROW_HELPERS, scope)
+    rng = np.random.default_rng(7)
+    tables = np.zeros((2, 3, 50))
+    tables[0, 1, :37] = rng.normal(size=37)
+    tables[1, 2, :1] = 0.25
+    step = 0.013
+    for which, row, n in ((0, 1, 37), (1, 2, 1), (0, 0, 0)):
+        for t in np.concatenate([rng.uniform(0.0, 0.6, 200), [0.0, 35 * step, 36 * step, 36.5 * step, 10.0]]):
+            expected = scope["table_value"](t, tables[which, row].copy(), n, step)
+            assert scope["table_value_row"](t, tables, which, row, n, step) == expected, (which, n, t)

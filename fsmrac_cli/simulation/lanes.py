@@ -34,19 +34,30 @@ tests/test_lanes.py checks the identity, with divergences inside a group and acr
 
 from __future__ import annotations
 
-import re
-
-from .generator import HELPERS, INTEGRATORS, Layout, Renderer, _indent, ordered_bounds, record_lines, shared_slot_code, \
+from .generator import INTEGRATORS, Layout, Renderer, _indent, ordered_bounds, record_lines, shared_slot_code, \
     slot_code, store_lines, stream_lines
 from .lane_rewrite import LaneProgram
 
-#: the engine's table lookup (generator.HELPERS, one formula) on row ``row`` of table ``which`` of TAB,
-#: read in place: a row view per lookup would cost two reference-count calls in the SIMD loops
-ROW_HELPERS = re.sub(r"\btable\[", "tables[which, row, ", HELPERS.replace(
-    "def table_value(t, table, n, step):", "def table_value_row(t, tables, which, row, n, step):"))
+#: generator.HELPERS' table_value on row ``row`` of table ``which`` of TAB, read in place (a row view
+#: per lookup would cost two reference-count calls), written without branches so that the lookups of a
+#: lane loop vectorise (gathers and selects): where table_value interpolates, the same expression on
+#: the same index; where it holds the end or the table is empty, that value (tests/test_lanes.py
+#: compares the two bit for bit, at the ends and on an empty table)
+ROW_HELPERS = '''
+@njit(cache=True, inline="always")
+def table_value_row(t, tables, which, row, n, step):
+    """table_value(t, tables[which, row], n, step), branch-free."""
+    x = t / step
+    i = int(x)
+    k = max(0, min(i, n - 2))
+    k1 = min(k + 1, max(n - 1, 0))      # k + 1 wherever it is used; never past the table
+    inside = tables[which, row, k] + (x - k) * (tables[which, row, k1] - tables[which, row, k])
+    held = tables[which, row, max(n - 1, 0)]
+    return 0.0 if n == 0 else (held if i >= n - 1 else inside)
+'''
 
-#: runs per group of the vectorised batch kernel: two AVX2 vectors of four doubles per statement
-SIMD_LANES = 8
+#: runs per group of the vectorised batch kernel: four AVX2 vectors of four doubles per statement
+SIMD_LANES = 16
 
 
 # ---------------------------------------------------------------------------
