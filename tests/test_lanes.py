@@ -29,13 +29,13 @@ def _runs(n: int, diverging: tuple[int, ...] = (), **changes) -> list:
 
 
 def test_a_batch_on_simd_lanes_equals_each_run_alone_bit_for_bit_with_divergences_inside():
-    """Ten runs: one group of eight on the SIMD kernel (runs 2 and 5 diverge inside it), then two
+    """SIMD_LANES + 2 runs: one group on the SIMD kernel (runs 2 and 5 diverge inside it), then two
     through kernel_1; each equals the run alone in every signal, weight, metric and status."""
-    scenarios = _runs(10, diverging=(2, 5))
+    scenarios = _runs(SIMD_LANES + 2, diverging=(2, 5))
     data = runner.run_data(prepare(scenarios[0]))
     assert SIMD_LANES in data.compiled.kernels and f"def kernel_{SIMD_LANES}(" in data.compiled.source
     batch = simulate_batch([prepare(s) for s in scenarios])
-    assert [r.status for r in batch] == ["ok", "ok", "diverged", "ok", "ok", "diverged", "ok", "ok", "ok", "ok"]
+    assert [i for i, r in enumerate(batch) if r.status != "ok"] == [2, 5]
     assert batch[2].divergence_reason.startswith("|aileron|")
     for scenario, in_batch in zip(scenarios, batch):
         assert_same_run(simulate(scenario), in_batch)
@@ -53,7 +53,7 @@ def test_simd_lanes_across_chunk_boundaries_equal_the_run_alone(monkeypatch):
 def test_the_default_fuses_multiply_adds_and_batches_through_the_scalar_kernel():
     data = runner.run_data(prepare(make(duration=1.0)))
     assert set(data.compiled.kernels) == {1}
-    assert "FASTMATH = set(['contract'])" in data.compiled.source and "def kernel_8(" not in data.compiled.source
+    assert "FASTMATH = set(['contract'])" in data.compiled.source and "def kernel_16(" not in data.compiled.source
     separate = runner.run_data(prepare(make(duration=1.0, simulation=SEPARATE)))
     assert "FASTMATH = set([])" in separate.compiled.source
 
@@ -73,7 +73,7 @@ def test_the_lane_loop_is_innermost_and_temporaries_of_one_loop_stay_registers()
     is a local, not an array element."""
     source = runner.run_data(prepare(make(duration=1.0, simulation=SEPARATE))).compiled.source
     simd = source[source.index(f"def kernel_{SIMD_LANES}("):]
-    assert re.search(r"for i in range\(ctl_W__v\.shape\[0\]\):\n\s+for l in range\(8\):\n\s+w_new = ", simd)
+    assert re.search(r"for i in range\(ctl_W__v\.shape\[0\]\):\n\s+for l in range\(%d\):\n\s+w_new = " % SIMD_LANES, simd)
     assert re.search(r"\n\s+k1_plant_p__0 = LV\[\d+ \+ l\] \* LV\[\d+ \+ l\]", simd)
     assert "ctl_W__0" not in simd and "run__0" not in simd
 

@@ -197,6 +197,8 @@ class LaneProgram:
             return node.value.attr == "shape"
         if isinstance(node, ast.BinOp) and isinstance(node.op, (ast.Add, ast.Sub, ast.Mult, ast.FloorDiv, ast.Mod)):
             return self._int_expr(node.left, seen) and self._int_expr(node.right, seen)
+        if isinstance(node, ast.IfExp):
+            return self._int_expr(node.body, seen) and self._int_expr(node.orelse, seen)
         if isinstance(node, ast.UnaryOp) and isinstance(node.op, ast.USub):
             return self._int_expr(node.operand, seen)
         if isinstance(node, ast.Name):

@@ -70,9 +70,11 @@ def _check_source(lay: Layout, rd: Renderer) -> str:
     bounds = ordered_bounds(lay)
     if not bounds:
         return ""
-    lines = ["bad__0 = -1"]
-    for i, (f, b) in enumerate(bounds):
-        lines += [f"{'if' if i == 0 else 'elif'} not ({rd.render(f, b.expr, None, 0)}):", f"    bad__0 = {i}"]
+    # the first failing bound's number, as one expression of selects: it vectorises across the lanes
+    first = "-1"
+    for i, (f, b) in reversed(list(enumerate(bounds))):
+        first = f"({i} if not ({rd.render(f, b.expr, None, 0)}) else {first})"
+    lines = [f"bad__0 = {first}"]
     lines += ["if bad__0 >= 0:", "    if alive__0:", "        stop[run__0] = n + 1", "        reason[run__0] = bad__0",
               "        alive__0 = False"]
     lines += ["        " + x for x in _store_all(lay)]
