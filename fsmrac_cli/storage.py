@@ -1,6 +1,7 @@
-"""HDF5 output, one file per run, written atomically (temporary file + rename).
+"""HDF5 output, written atomically (temporary file + rename): one file per run, and
+for sweep runs without traces (``output.traces: none``) one record per batch of runs.
 
-Layout::
+Layout of a run file::
 
     /                 attrs: fsmrac_version, status, diverged_at (s, NaN if none), divergence_reason,
                              code_hash (compiled code + component sources), name, controller (kind), controller_label (words),
@@ -16,6 +17,19 @@ Layout::
     /metrics/<name>   scalar dataset per metric (simulation.recorded.METRICS), attrs units,
                       long_name; ``steps`` is an integer. The same values are attributes
                       of /metrics (the 0.1 layout) for readers of that.
+
+Layout of a batch record (:func:`write_record`), one row per run of a batch, what a run
+file without traces holds, as columns::
+
+    /                 attrs: format ("fsmrac batch record 1"), fsmrac_version, output_dir, runs (count),
+                             python/numpy/numba/h5py versions
+    /runs/<column>    1-D, one entry per run: key (the run's identity), name, status, diverged_at
+                      (s, NaN if none), divergence_reason, code_hash, controller, controller_label,
+                      design (JSON), config (the resolved scenario as JSON, which is YAML too;
+                      output.dir = the record's directory), seconds, and <section>_seed (int64,
+                      -1 where a run has none)
+    /metrics/<name>   1-D per metric, attrs units, long_name (int64 where every run's value is an
+                      integer, else float64 with NaN where a run has no such metric)
 """
 
 from __future__ import annotations
@@ -54,21 +68,35 @@ def clean_stale(path: Path) -> list[Path]:
     (written before owners were recorded). Files of live writers, and of other
     hosts, are left alone.
     """
+    return _clean(path.parent, f".{path.name}.")
+
+
+def clean_stale_in(directory: Path) -> list[Path]:
+    """:func:`clean_stale` for every file of ``directory`` (e.g. a sweep's ``runs/``, where a
+    rerun may not write the file a killed writer was writing)."""
+    return _clean(Path(directory), None)
+
+
+def _clean(directory: Path, head: Optional[str]) -> list[Path]:
     removed = []
     try:
-        entries = os.listdir(path.parent)
+        entries = os.listdir(directory)
     except OSError:
         return removed
-    head = f".{path.name}."
     for entry in entries:
-        if not (entry.startswith(head) and entry.endswith(".tmp")):
+        if not (entry.startswith(head or ".") and entry.endswith(".tmp")):
             continue
-        owner = re.fullmatch(r"(.+)-(\d+)\.[^.]+\.tmp", entry[len(head):])
+        if head is not None:
+            owner = re.fullmatch(r"(.+)-(\d+)\.[^.]+\.tmp", entry[len(head):])
+        else:  # the name may hold dots, the host part cannot
+            owner = re.fullmatch(r"\..+\.([A-Za-z0-9-]+)-(\d+)\.[^.]+\.tmp", entry)
+            if owner is None:
+                continue  # not a temporary of atomic_path
         if owner and (owner.group(1) != _HOST or _alive(int(owner.group(2)))):
             continue
         with contextlib.suppress(OSError):
-            os.unlink(path.parent / entry)
-            removed.append(path.parent / entry)
+            os.unlink(directory / entry)
+            removed.append(directory / entry)
     return removed
 
 
@@ -190,6 +218,90 @@ def write_result(result, path: Path, attrs: Optional[dict] = None) -> Path:
                 ds = metrics.create_dataset(key, data=value)
                 ds.attrs["units"], ds.attrs["long_name"] = METRICS.get(key, ("", key))
     return path
+
+
+RECORD_FORMAT = "fsmrac batch record 1"
+
+
+def write_record(items: list, path: Path) -> Path:
+    """Write one batch record atomically: ``items`` are ``(key, result, seconds)`` of runs
+    without traces (layout in the module docstring)."""
+    import h5py
+
+    path = Path(path)
+    string = h5py.string_dtype()
+    where = str(path.parent)
+    texts: dict[str, list] = {name: [] for name in ("key", "name", "status", "divergence_reason", "code_hash",
+                                                    "controller", "controller_label", "design", "config")}
+    numbers: dict[str, list] = {"diverged_at": [], "seconds": []}
+    seed_names = sorted({name for _, result, _ in items for name in result.scenario.seeds()})
+    seeds: dict[str, list] = {name: [] for name in seed_names}
+    metric_names = list(dict.fromkeys(name for _, result, _ in items for name in result.metrics))
+    metrics: dict[str, list] = {name: [] for name in metric_names}
+    for key, result, seconds in items:
+        scenario = result.scenario
+        config = scenario.to_dict()
+        config["output"] = {**config["output"], "dir": where}
+        for name, value in (("key", key), ("name", scenario.name), ("status", result.status),
+                            ("divergence_reason", result.divergence_reason), ("code_hash", result.code_hash),
+                            ("controller", scenario.controller.kind),
+                            ("controller_label", component_words(scenario.controller)),
+                            ("design", json.dumps(result.design)), ("config", json.dumps(config))):
+            texts[name].append(value)
+        numbers["diverged_at"].append(float("nan") if result.diverged_at is None else float(result.diverged_at))
+        numbers["seconds"].append(float(seconds))
+        own = scenario.seeds()
+        for name in seed_names:
+            seeds[name].append(own.get(name, -1))
+        for name in metric_names:
+            metrics[name].append(result.metrics.get(name))
+    with atomic_path(path) as tmp:
+        with h5py.File(tmp, "w") as f:
+            f.attrs["format"] = RECORD_FORMAT
+            f.attrs["fsmrac_version"] = __version__
+            f.attrs["output_dir"] = str(path.parent.resolve())
+            f.attrs["runs"] = len(items)
+            for key, value in versions().items():
+                f.attrs[key] = value
+            runs = f.create_group("runs")
+            for name, values in texts.items():
+                runs.create_dataset(name, data=values, dtype=string)
+            for name, values in numbers.items():
+                runs.create_dataset(name, data=np.array(values, dtype=float))
+            for name, values in seeds.items():
+                runs.create_dataset(name, data=np.array(values, dtype=np.int64))
+            group = f.create_group("metrics")
+            for name, values in metrics.items():
+                whole = all(isinstance(v, (int, np.integer)) and not isinstance(v, bool) for v in values)
+                data = (np.array(values, dtype=np.int64) if whole
+                        else np.array([np.nan if v is None else float(v) for v in values]))
+                ds = group.create_dataset(name, data=data)
+                ds.attrs["units"], ds.attrs["long_name"] = METRICS.get(name, ("", name))
+    return path
+
+
+def read_record(path: Path) -> list[dict]:
+    """A batch record's runs: ``[{"key", "attrs", "metrics"}]``, ``attrs`` as a run file's root
+    attributes (status, diverged_at, seconds, ...) and its config, ``metrics`` as its /metrics.
+    Raises OSError, KeyError or ValueError if the file is not a whole record."""
+    import h5py
+
+    with h5py.File(path, "r") as f:
+        if _text(f.attrs.get("format", "")) != RECORD_FORMAT:
+            raise ValueError(f"{path}: not a batch record")
+        runs, group = f["runs"], f["metrics"]
+        columns = {name: runs[name][()] for name in runs}
+        values = {name: group[name][()] for name in group}
+        count = int(f.attrs["runs"])
+    if any(len(column) != count for column in (*columns.values(), *values.values())):
+        raise ValueError(f"{path}: columns of unequal length")
+    out = []
+    for i in range(count):
+        attrs = {name: (_text(column[i]) if column.dtype.kind in "OSU" else column[i].item())
+                 for name, column in columns.items() if name != "key"}
+        metrics = {name: column[i].item() for name, column in values.items()}
+        out.append({"key": _text(columns["key"][i]), "attrs": attrs, "metrics": metrics})
+    return out
 
 
 def _text(value) -> str:

@@ -5,6 +5,13 @@ small summary row, so memory stays flat however large the grid. A run whose
 file exists is complete (the rename is atomic) and is skipped on a rerun. A run
 that raises is recorded as ``failed`` with its message and the others go on.
 
+With ``records`` (sweeps), the runs of a task that keep no traces (``output.traces:
+none``) write one batch record instead, ``runs/batch-<hash of their keys>.h5``
+(:func:`fsmrac_cli.storage.write_record`), once the whole task is done: a kill loses
+at most the tasks in progress. Tasks are planned over every run, complete or not
+(``complete``: skipped), so a rerun recomputes a lost task with the same runs and
+writes the record the uninterrupted sweep would have written.
+
 Runs are grouped into batches: jobs whose scenarios look alike (same sections
 and kinds, same times, command and reference; they may differ in seeds and
 in any other number) go to a worker together, at most :data:`BATCH_RUNS` runs
@@ -16,18 +23,19 @@ identical to running it alone.
 
 from __future__ import annotations
 
+import hashlib
 import math
 import os
 import time
 from concurrent.futures import as_completed
 from concurrent.futures.process import BrokenProcessPool
 from pathlib import Path
-from typing import Callable, Optional
+from typing import Callable, Collection, Optional
 
 from ..parallel import process_pool, warm_kernel
 from ..running.limits import WallTimeExceeded, wall_time_guard
 from ..simulation.metrics import SUMMARY_METRICS as METRICS
-from ..storage import read_summary
+from ..storage import read_record, read_summary
 from .cancel import RunCancelled, cancellation_check
 
 
@@ -70,9 +78,10 @@ def _run_bytes(data: dict) -> float:
     return 8.0 * (steps / int(output.get("decimate", 10)) + 1) * 45  # 13 signals + up to 32 weights
 
 
-def plan_tasks(jobs: list, workers: int) -> list[list]:
+def plan_tasks(jobs: list, workers: int, complete: Collection[str] = ()) -> list[list]:
     """Jobs cut into tasks: alike jobs together, each task within BATCH_RUNS and BATCH_BYTES,
-    and enough tasks to keep every worker busy."""
+    and enough tasks to keep every worker busy; then the jobs in ``complete`` (keys) left
+    out, and the tasks left empty."""
     groups: dict[str, list] = {}
     for job in jobs:
         groups.setdefault(shape_key(job[1]), []).append(job)
@@ -84,20 +93,25 @@ def plan_tasks(jobs: list, workers: int) -> list[list]:
         if size > 4:
             size -= size % 4  # whole groups of lanes
         tasks += [members[i:i + size] for i in range(0, len(members), size)]
+    if complete:
+        tasks = [kept for kept in ([job for job in task if job[0] not in complete] for task in tasks) if kept]
     return tasks
 
 
-def run_task(task: list, source: str, on_done: Optional[Callable[[str, dict], None]] = None) -> dict[str, dict]:
+def run_task(task: list, source: str, on_done: Optional[Callable[[str, dict], None]] = None,
+             records: bool = False) -> dict[str, dict]:
     """Worker task: validate, simulate (in batches where the structure allows), write every
-    file; never raises (but ``on_done``, called as each file is written, may). Returns ``{key: row}``."""
+    file, or with ``records`` one batch record for the runs without traces; never raises
+    (but ``on_done``, called as each file is written, may). Returns ``{key: row}``."""
     from ..config import scenario_from_dict
     from ..running import runner
-    from ..storage import write_result
 
     started = time.perf_counter()
     rows: dict[str, dict] = {}
     ready = []
+    record = record_path(task) if records and all(_keeps_no_traces(data) for _, data, _ in task) else None
     for key, data, path in task:
+        path = str(record) if record is not None else path
         try:
             scenario = scenario_from_dict(data, source)
             ready.append((key, path, runner.run_data(runner.prepare(scenario))))
@@ -107,6 +121,7 @@ def run_task(task: list, source: str, on_done: Optional[Callable[[str, dict], No
     for item in ready:
         groups.setdefault(runner.batch_key(item[2]), []).append(item)
     cancelled = cancellation_check()  # a Dask task whose client is gone stops (sweep/cancel.py)
+    done = []  # (key, result, seconds) for the record
     for members in groups.values():
         begun = time.perf_counter()
         limit = members[0][2].prepared.scenario.limits.seconds
@@ -129,18 +144,54 @@ def run_task(task: list, source: str, on_done: Optional[Callable[[str, dict], No
         for (key, path, _), result in zip(members, results):
             if isinstance(result, Exception):
                 rows[key] = _failed(f"{type(result).__name__}: {result}"[:500], path)
+            elif record is not None:
+                done.append((key, result, seconds))
                 continue
-            try:
-                write_result(result, Path(path), attrs={"seconds": seconds})
-                rows[key] = summary_row(result.status, result.diverged_at, result.metrics, seconds, path)
-            except Exception as exc:
-                rows[key] = _failed(f"{type(exc).__name__}: {exc}"[:500], path)
+            else:
+                rows[key] = _write_run(result, path, seconds)
             if on_done:
+                on_done(key, rows[key])
+    if done:
+        rows.update(_write_record(done, record))
+        if on_done:
+            for key, _, _ in done:
                 on_done(key, rows[key])
     if not ready:
         for row in rows.values():
             row["seconds"] = (time.perf_counter() - started) / max(1, len(task))
     return rows
+
+
+def _keeps_no_traces(data: dict) -> bool:
+    return (data.get("output") or {}).get("traces", "all") == "none"
+
+
+def record_path(task: list) -> Path:
+    """Where the batch record of ``task``'s runs goes: beside their run files, named by their keys."""
+    digest = hashlib.sha256("\n".join(key for key, _, _ in task).encode()).hexdigest()[:16]
+    return Path(task[0][2]).parent / f"batch-{digest}.h5"
+
+
+def _write_run(result, path: str, seconds: float) -> dict:
+    from ..storage import write_result
+
+    try:
+        write_result(result, Path(path), attrs={"seconds": seconds})
+        return summary_row(result.status, result.diverged_at, result.metrics, seconds, path)
+    except Exception as exc:
+        return _failed(f"{type(exc).__name__}: {exc}"[:500], path)
+
+
+def _write_record(done: list, record: Path) -> dict[str, dict]:
+    """One record for ``done`` (``(key, result, seconds)``); every run fails if it cannot be written."""
+    from ..storage import write_record
+
+    try:
+        write_record(done, record)
+    except Exception as exc:
+        return {key: _failed(f"{type(exc).__name__}: {exc}"[:500], str(record)) for key, _, _ in done}
+    return {key: summary_row(result.status, result.diverged_at, result.metrics, seconds, str(record))
+            for key, result, seconds in done}
 
 
 def summary_row(status: str, diverged_at: Optional[float], metrics: dict, seconds: float, file: str,
@@ -163,9 +214,27 @@ def read_row(path: Path) -> Optional[dict]:
         return None
 
 
+def read_records(directory: Path) -> dict[str, dict]:
+    """``{key: row}`` of every run in the batch records of ``directory`` (in name order, the
+    first record of a key wins); a record that cannot be read counts as absent."""
+    rows: dict[str, dict] = {}
+    for path in sorted(Path(directory).glob("batch-*.h5")):
+        try:
+            runs = read_record(path)
+        except (OSError, KeyError, ValueError):
+            continue
+        for run in runs:
+            attrs, diverged = run["attrs"], float(run["attrs"]["diverged_at"])
+            rows.setdefault(run["key"], summary_row(
+                str(attrs["status"]), None if math.isnan(diverged) else diverged,
+                {m: float(v) for m, v in run["metrics"].items()}, float(attrs["seconds"]), str(path)))
+    return rows
+
+
 def execute(jobs: list[tuple[str, dict, str]], source: str, workers: Optional[int] = None,
-            scheduler: Optional[str] = None, on_row: Optional[Callable[[str, dict], None]] = None) -> dict[str, dict]:
-    """Run ``(key, scenario dict, output path)`` jobs; returns ``{key: row}``.
+            scheduler: Optional[str] = None, on_row: Optional[Callable[[str, dict], None]] = None,
+            records: bool = False, complete: Collection[str] = ()) -> dict[str, dict]:
+    """Run ``(key, scenario dict, output path)`` jobs; returns ``{key: row}`` of those run.
 
     Parameters
     ----------
@@ -175,16 +244,20 @@ def execute(jobs: list[tuple[str, dict, str]], source: str, workers: Optional[in
         ``tcp://HOST:PORT`` of a Dask distributed scheduler.
     on_row
         Called as each run finishes (progress).
+    records
+        Runs without traces write one batch record per task (module docstring).
+    complete
+        Keys of jobs already done: planned with the others, not run.
     """
     rows: dict[str, dict] = {}
-    if not jobs:
+    if all(job[0] in complete for job in jobs):
         if scheduler is not None and not isinstance(scheduler, str):
             scheduler.close()
         return rows
     if scheduler:
-        return _execute_dask(jobs, source, scheduler, on_row)
+        return _execute_dask(jobs, source, scheduler, on_row, records, complete)
     workers = max(1, workers or os.cpu_count() or 1)
-    tasks = plan_tasks(jobs, workers)
+    tasks = plan_tasks(jobs, workers, complete)
     warm_kernel([task[0][1] for task in tasks[:4]])  # fills the on-disk cache once, before fanning out
     if workers == 1:
         def done(key, row):
@@ -193,13 +266,13 @@ def execute(jobs: list[tuple[str, dict, str]], source: str, workers: Optional[in
                 on_row(key, row)
 
         for task in tasks:
-            for key, row in run_task(task, source, done).items():
+            for key, row in run_task(task, source, done, records).items():
                 if key not in rows:  # failed before simulating
                     done(key, row)
         return rows
     pool = process_pool(min(workers, len(tasks)))
     try:
-        futures = {pool.submit(run_task, task, source): task for task in tasks}
+        futures = {pool.submit(run_task, task, source, None, records): task for task in tasks}
         for future in as_completed(futures):
             task = futures[future]
             try:
@@ -241,15 +314,15 @@ def connect(scheduler: str, timeout: str = "10s"):
         ) from None
 
 
-def _execute_dask(jobs, source, scheduler, on_row) -> dict[str, dict]:
+def _execute_dask(jobs, source, scheduler, on_row, records, complete) -> dict[str, dict]:
     from distributed import as_completed as dask_completed
 
     rows: dict[str, dict] = {}
     client = connect(scheduler) if isinstance(scheduler, str) else scheduler
     with client:
-        tasks = plan_tasks(jobs, max(1, len(client.scheduler_info().get("workers", {})) or 1))
+        tasks = plan_tasks(jobs, max(1, len(client.scheduler_info().get("workers", {})) or 1), complete)
         client.run(warm_kernel, [task[0][1] for task in tasks[:4]])
-        futures = client.map(run_task, tasks, [source] * len(tasks),
+        futures = client.map(run_task, tasks, [source] * len(tasks), [None] * len(tasks), [records] * len(tasks),
                              key=[f"fsmrac-{task[0][0]}-{len(task)}" for task in tasks], pure=False)
         for future in dask_completed(futures):
             for key, row in future.result().items():

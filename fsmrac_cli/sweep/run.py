@@ -1,5 +1,8 @@
 """Run a resolved :class:`~.spec.SweepSpec`: skip complete runs, execute the rest,
-write the summary table and plots."""
+write the summary table and plots.
+
+A complete run is a readable ``runs/<key>.h5`` or a row of a batch record
+``runs/batch-*.h5`` (runs without traces, :mod:`.execute`)."""
 
 from __future__ import annotations
 
@@ -9,8 +12,8 @@ from typing import Callable, Optional
 
 from .. import __version__
 from ..quantities import point_words
-from ..storage import check_writable
-from .execute import execute, read_row
+from ..storage import check_writable, clean_stale_in
+from .execute import execute, read_records, read_row
 from .spec import SweepSpec
 from .summary import write_csv, write_hdf5, write_netcdf
 
@@ -37,15 +40,16 @@ def run_sweep(spec: SweepSpec, workers: Optional[int] = None, scheduler: Optiona
     check_writable(spec.out)
     runs_dir = spec.out / "runs"
     check_writable(runs_dir)
+    clean_stale_in(runs_dir)  # temporaries of killed writers, whichever file they were writing
+    recorded = read_records(runs_dir)
     results: dict[str, dict] = {}
     jobs = []
     for run in spec.runs:
         path = runs_dir / f"{run.key}.h5"
-        row = read_row(path) if path.exists() else None
+        row = recorded.get(run.key) or (read_row(path) if path.exists() else None)
         if row is not None:
             results[run.key] = row
-        else:
-            jobs.append((run.key, run.scenario.to_dict(), str(path)))
+        jobs.append((run.key, run.scenario.to_dict(), str(path)))
     skipped = len(results)
     total = len(spec.runs)
     if progress:
@@ -57,7 +61,8 @@ def run_sweep(spec: SweepSpec, workers: Optional[int] = None, scheduler: Optiona
             progress(len(results), total)
 
     try:
-        execute(jobs, str(spec.source), workers=workers, scheduler=scheduler, on_row=on_row)
+        execute(jobs, str(spec.source), workers=workers, scheduler=scheduler, on_row=on_row, records=True,
+                complete=set(results))
     except BaseException:  # also on Ctrl-C: what completed is summarised, and the sweep stays resumable
         if results:
             _summarise(spec, results, skipped, plots=False)
