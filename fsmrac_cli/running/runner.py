@@ -228,10 +228,7 @@ def simulate_batch(prepared: Sequence[Prepared], progress: Optional[Callable[[fl
         count = last_sample - first_sample + 1
         times = np.arange(first_sample, last_sample + 1) * dt
         command = np.ascontiguousarray(command_source.sample(times), dtype=float)
-        for b in range(n_runs):
-            if stop[b] < 0:
-                for i, draw in enumerate(draws[b]):
-                    stream[i, b, :count] = draw(count)
+        fill_streams(draws, stop, stream, count)
         call = time.perf_counter()
         row = _call(comp, n_begin, n_end, n_final, h, m, decimate, first_sample, row,
                     X, P, VS, VSO, SP, SI, SV, SVO, SS, SSO, TAB, TABN, command, stream, record, wrecord, stop,
@@ -305,6 +302,22 @@ def _call(comp, n_begin, n_end, n_final, h, m, decimate, first_sample, row, X, P
             X[part], P[part], VS[part], VSO, SP, SI, SV, SVO, SS, SSO, TAB[:, part], TABN[:, part], command,
             stream[:, part], record[part], wrecord[part], stop[part], reason[part], rows[part]))
     return out
+
+
+def fill_streams(draws: Sequence[list], stop: np.ndarray, stream: np.ndarray, count: int) -> None:
+    """The next ``count`` values of every stream of every run still going, into ``stream[i, b, :count]``:
+    in place where the stream can (``fill``, e.g. :class:`fsmrac_cli.signals.noise.Stream`), one
+    generator call per stream and chunk, else from ``draw(count)`` (same values either way)."""
+    for b, run in enumerate(draws):
+        if stop[b] >= 0:
+            continue
+        for i, draw in enumerate(run):
+            out = stream[i, b, :count]
+            fill = getattr(draw, "fill", None)
+            if fill is not None and out.flags.c_contiguous:
+                fill(out)
+            else:
+                out[:] = draw(count)
 
 
 def _recorded_size(lay, vstates0) -> int:

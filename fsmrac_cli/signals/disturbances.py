@@ -8,6 +8,7 @@ controller sample time, so a sample-time sweep sees the same gust.
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 from typing import Literal
@@ -146,25 +147,33 @@ def gust_table(config: FilteredGustConfig, duration: float) -> np.ndarray:
     The draw is sequential and the filter causal, so the first samples do not
     depend on ``duration``; the scaling uses the fixed window only.
     """
-    from .filters import butterworth_sos, resonant_sos, sosfilt
+    from .filters import sosfilt
 
     length = int(math.ceil(max(duration, config.peak_window) / config.grid)) + 2
     white = generator(config.seed, "gust").standard_normal(length)
-    sample_rate_hz = 1.0 / config.grid
-    corner_hz = config.corner / (2.0 * math.pi)
-    if corner_hz >= 0.5 * sample_rate_hz:
-        raise ValueError("corner above the gust grid's Nyquist frequency")
-    if config.shape == "lowpass":
-        sos = butterworth_sos(config.order, corner_hz, sample_rate_hz, "lowpass")
-    elif config.shape == "resonant":
-        sos = resonant_sos(corner_hz, config.damping, sample_rate_hz)
-    else:
-        band = (corner_hz / 2.0, min(corner_hz * 2.0, 0.45 * sample_rate_hz))
-        sos = butterworth_sos(config.order, band, sample_rate_hz, "bandpass")
-    filtered = sosfilt(sos, white)
+    filtered = sosfilt(gust_filter(config.shape, config.order, config.corner, config.damping, config.grid), white)
     window = filtered[: int(round(config.peak_window / config.grid)) + 1]
     scale = deg(config.peak_deg) / np.max(np.abs(window))
     return filtered * scale
+
+
+@functools.lru_cache(maxsize=64)
+def gust_filter(shape: str, order: int, corner: float, damping: float, grid: float) -> np.ndarray:
+    """SOS rows of the gust filter (:class:`FilteredGustConfig`: ``corner`` in rad/s, ``grid`` in s).
+    Designed once per distinct filter and reused (the runs of a seed sweep share it); not to be
+    modified by callers."""
+    from .filters import butterworth_sos, resonant_sos
+
+    sample_rate_hz = 1.0 / grid
+    corner_hz = corner / (2.0 * math.pi)
+    if corner_hz >= 0.5 * sample_rate_hz:
+        raise ValueError("corner above the gust grid's Nyquist frequency")
+    if shape == "lowpass":
+        return butterworth_sos(order, corner_hz, sample_rate_hz, "lowpass")
+    if shape == "resonant":
+        return resonant_sos(corner_hz, damping, sample_rate_hz)
+    band = (corner_hz / 2.0, min(corner_hz * 2.0, 0.45 * sample_rate_hz))
+    return butterworth_sos(order, band, sample_rate_hz, "bandpass")
 
 
 def build_filtered_gust(config: FilteredGustConfig) -> Realiser:

@@ -66,52 +66,80 @@ class NoiseModel:
             return self.std * math.sqrt(self.step / sample_time)
         return self.std
 
-    def stream(self, sample_time: Optional[float] = None):
-        """A callable ``draw(n) -> ndarray``: the noise at the next n controller samples (rad/s).
+    def stream(self, sample_time: Optional[float] = None) -> "Stream":
+        """The noise at the next controller samples (rad/s): ``stream(n)`` returns the next n,
+        ``stream.fill(out)`` writes the next ``out.size`` into ``out`` (:class:`Stream`).
 
         Draws are sequential, so the values never depend on how the run is chunked.
         ``sample_time`` (s) is needed by ``density`` and ``fixed_rate``.
         """
         if self.std == 0.0:
-            return lambda n: np.zeros(n)
+            return Stream()
         rng = generator(self.seed, "noise")
         if self.mode == "per_sample" or (sample_time is not None and self.mode == "fixed_rate"
                                          and _integer_ratio(sample_time, self.step) == 1):
-            return lambda n: self.std * rng.standard_normal(n)
+            return GaussianStream(rng, self.std)
         if sample_time is None:
             raise ValueError(f"noise mode {self.mode!r} needs the controller sample time")
         if self.mode == "density":
-            std = self.sample_std(sample_time)
-            return lambda n: std * rng.standard_normal(n)
-        return _held_stream(rng, self.std, sample_time, self.step)
+            return GaussianStream(rng, self.sample_std(sample_time))
+        return HeldStream(rng, self.std, sample_time, self.step)
 
 
-def _held_stream(rng, std: float, sample_time: float, step: float):
-    """``fixed_rate``: draws every ``step`` s, held; read at ``k * sample_time``."""
-    slower, faster = _integer_ratio(sample_time, step), _integer_ratio(step, sample_time)
-    state = {"k": 0, "drawn": 0, "last": 0.0}
+class Stream:
+    """A sequence of values drawn in order (here: zeros). ``stream(n)`` returns the next n;
+    ``stream.fill(out)`` writes the next ``out.size`` into ``out``, a C-contiguous float64
+    array, with no temporary: a batch draws every run's values straight into its buffer.
+    Any cut of the sequence into calls of either kind gives the same values, bit for bit."""
 
-    def draw(n: int) -> np.ndarray:
-        if n == 0:
-            return np.zeros(0)
-        k = state["k"] + np.arange(n, dtype=np.int64)
-        if slower is not None:
-            index = k * slower
-        elif faster is not None:
-            index = k // faster
-        else:
-            index = np.floor(k * (sample_time / step) + 1e-9).astype(np.int64)
-        # the draws cover indices [drawn, index[-1]]; index[0] >= drawn - 1 (the held one)
-        fresh = std * rng.standard_normal(int(index[-1]) + 1 - state["drawn"])
-        values = np.concatenate([[state["last"]], fresh])
-        out = values[index - (state["drawn"] - 1)]
-        if fresh.size:
-            state["last"] = float(fresh[-1])
-        state["drawn"] = int(index[-1]) + 1
-        state["k"] += n
+    def __call__(self, n: int) -> np.ndarray:
+        out = np.empty(n)
+        self.fill(out)
         return out
 
-    return draw
+    def fill(self, out: np.ndarray) -> None:
+        out.fill(0.0)
+
+
+class GaussianStream(Stream):
+    """``std * xi``, ``xi`` standard normal from ``rng``: one generator call per fill, in place
+    (``std * rng.standard_normal(n)`` rounded alike: one multiplication)."""
+
+    def __init__(self, rng: np.random.Generator, std: float) -> None:
+        self.rng, self.std = rng, float(std)
+
+    def fill(self, out: np.ndarray) -> None:
+        self.rng.standard_normal(out=out)
+        np.multiply(out, self.std, out=out)
+
+
+class HeldStream(Stream):
+    """``fixed_rate``: draws every ``step`` s, held; read at ``k * sample_time``."""
+
+    def __init__(self, rng: np.random.Generator, std: float, sample_time: float, step: float) -> None:
+        self.rng, self.std, self.sample_time, self.step = rng, std, sample_time, step
+        self.slower, self.faster = _integer_ratio(sample_time, step), _integer_ratio(step, sample_time)
+        self.k, self.drawn, self.last = 0, 0, 0.0
+
+    def fill(self, out: np.ndarray) -> None:
+        n = out.size
+        if n == 0:
+            return
+        k = self.k + np.arange(n, dtype=np.int64)
+        if self.slower is not None:
+            index = k * self.slower
+        elif self.faster is not None:
+            index = k // self.faster
+        else:
+            index = np.floor(k * (self.sample_time / self.step) + 1e-9).astype(np.int64)
+        # the draws cover indices [drawn, index[-1]]; index[0] >= drawn - 1 (the held one)
+        fresh = self.std * self.rng.standard_normal(int(index[-1]) + 1 - self.drawn)
+        values = np.concatenate([[self.last], fresh])
+        out[:] = values[index - (self.drawn - 1)]
+        if fresh.size:
+            self.last = float(fresh[-1])
+        self.drawn = int(index[-1]) + 1
+        self.k += n
 
 
 class GaussianNoiseConfig(ComponentConfig):

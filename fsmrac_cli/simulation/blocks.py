@@ -130,7 +130,9 @@ class Block:
         return {}
 
     def streams(self) -> dict[str, Callable[[int], np.ndarray]]:
-        """Per-run random inputs, one value per sample: ``draw(n)`` gives the next n.
+        """Per-run random inputs, one value per sample: ``draw(n)`` gives the next n; a stream
+        with ``fill(out)`` (write the next ``out.size`` into ``out``, e.g.
+        :class:`fsmrac_cli.signals.noise.Stream`) is drawn in place, chunk by chunk.
         In ``sample`` templates ``{name}`` is this sample's value."""
         return {}
 

@@ -98,18 +98,38 @@ def plan_tasks(jobs: list, workers: int, complete: Collection[str] = ()) -> list
     return tasks
 
 
-def run_task(task: list, source: str, on_done: Optional[Callable[[str, dict], None]] = None,
-             records: bool = False) -> dict[str, dict]:
+class Task(list):
+    """A worker task: a list of ``(key, scenario dict, path)`` jobs; ``record``, if set, is the
+    batch record its runs write together instead of a file each."""
+
+    record: Optional[Path] = None
+
+
+def with_records(tasks: list[list]) -> list[list]:
+    """Tasks whose runs keep no traces (``output.traces: none``) as :class:`Task` with their record
+    (``runs/batch-<hash of the keys>.h5``, beside the run files); the others unchanged."""
+    out = []
+    for jobs in tasks:
+        if all((data.get("output") or {}).get("traces", "all") == "none" for _, data, _ in jobs):
+            task = Task(jobs)
+            digest = hashlib.sha256("\n".join(key for key, _, _ in jobs).encode()).hexdigest()[:16]
+            task.record = Path(jobs[0][2]).parent / f"batch-{digest}.h5"
+            jobs = task
+        out.append(jobs)
+    return out
+
+
+def run_task(task: list, source: str, on_done: Optional[Callable[[str, dict], None]] = None) -> dict[str, dict]:
     """Worker task: validate, simulate (in batches where the structure allows), write every
-    file, or with ``records`` one batch record for the runs without traces; never raises
-    (but ``on_done``, called as each file is written, may). Returns ``{key: row}``."""
+    file, or the task's batch record (:class:`Task`); never raises (but ``on_done``, called
+    as each file is written, may). Returns ``{key: row}``."""
     from ..config import scenario_from_dict
     from ..running import runner
 
     started = time.perf_counter()
     rows: dict[str, dict] = {}
     ready = []
-    record = record_path(task) if records and all(_keeps_no_traces(data) for _, data, _ in task) else None
+    record = getattr(task, "record", None)
     for key, data, path in task:
         path = str(record) if record is not None else path
         try:
@@ -160,16 +180,6 @@ def run_task(task: list, source: str, on_done: Optional[Callable[[str, dict], No
         for row in rows.values():
             row["seconds"] = (time.perf_counter() - started) / max(1, len(task))
     return rows
-
-
-def _keeps_no_traces(data: dict) -> bool:
-    return (data.get("output") or {}).get("traces", "all") == "none"
-
-
-def record_path(task: list) -> Path:
-    """Where the batch record of ``task``'s runs goes: beside their run files, named by their keys."""
-    digest = hashlib.sha256("\n".join(key for key, _, _ in task).encode()).hexdigest()[:16]
-    return Path(task[0][2]).parent / f"batch-{digest}.h5"
 
 
 def _write_run(result, path: str, seconds: float) -> dict:
@@ -258,6 +268,7 @@ def execute(jobs: list[tuple[str, dict, str]], source: str, workers: Optional[in
         return _execute_dask(jobs, source, scheduler, on_row, records, complete)
     workers = max(1, workers or os.cpu_count() or 1)
     tasks = plan_tasks(jobs, workers, complete)
+    tasks = with_records(tasks) if records else tasks
     warm_kernel([task[0][1] for task in tasks[:4]])  # fills the on-disk cache once, before fanning out
     if workers == 1:
         def done(key, row):
@@ -266,19 +277,20 @@ def execute(jobs: list[tuple[str, dict, str]], source: str, workers: Optional[in
                 on_row(key, row)
 
         for task in tasks:
-            for key, row in run_task(task, source, done, records).items():
+            for key, row in run_task(task, source, done).items():
                 if key not in rows:  # failed before simulating
                     done(key, row)
         return rows
     pool = process_pool(min(workers, len(tasks)))
     try:
-        futures = {pool.submit(run_task, task, source, None, records): task for task in tasks}
+        futures = {pool.submit(run_task, task, source): task for task in tasks}
         for future in as_completed(futures):
             task = futures[future]
             try:
                 done = future.result()
             except BrokenProcessPool as exc:
-                done = {key: _failed(f"worker process died ({exc})", path) for key, _, path in task}
+                done = {key: _failed(f"worker process died ({exc})", str(getattr(task, "record", None) or path))
+                        for key, _, path in task}
             for key, row in done.items():
                 rows[key] = row
                 if on_row:
@@ -321,8 +333,9 @@ def _execute_dask(jobs, source, scheduler, on_row, records, complete) -> dict[st
     client = connect(scheduler) if isinstance(scheduler, str) else scheduler
     with client:
         tasks = plan_tasks(jobs, max(1, len(client.scheduler_info().get("workers", {})) or 1), complete)
+        tasks = with_records(tasks) if records else tasks
         client.run(warm_kernel, [task[0][1] for task in tasks[:4]])
-        futures = client.map(run_task, tasks, [source] * len(tasks), [None] * len(tasks), [records] * len(tasks),
+        futures = client.map(run_task, tasks, [source] * len(tasks),
                              key=[f"fsmrac-{task[0][0]}-{len(task)}" for task in tasks], pure=False)
         for future in dask_completed(futures):
             for key, row in future.result().items():
