@@ -242,6 +242,20 @@ def test_sweeps_that_keep_traces_still_write_one_file_per_run(tmp_path):
         assert f["signals/roll_angle"].shape == (51,)
 
 
+@pytest.mark.parametrize("n, cap, workers, sizes", [
+    (9, 32, 1, [4, 4, 1]),                     # fewer than a round: two tasks per worker at least
+    (12, 32, 2, [3, 3, 3, 3]),
+    (100, 28, 2, [28, 28, 22, 22]),            # a round of full tasks, the rest evenly
+    (1000, 28, 2, [28] * 34 + [24, 24]),
+    (1000, 32, 2, [32] * 30 + [20, 20]),
+    (128, 32, 2, [32] * 4),
+])
+def test_task_sizes_keep_workers_even_and_the_largest_task_whatever_the_run_count(n, cap, workers, sizes):
+    from fsmrac_cli.sweep.execute import task_sizes
+
+    assert task_sizes(n, cap, workers) == sizes
+
+
 def test_only_temporaries_of_dead_writers_are_cleaned(tmp_path):
     host = storage._HOST
     dead = tmp_path / f".batch-0123.h5.{host}-999999999.abcdefgh.tmp"

@@ -15,7 +15,7 @@ writes the record the uninterrupted sweep would have written.
 Runs are grouped into batches: jobs whose scenarios look alike (same sections
 and kinds, same times, command and reference; they may differ in seeds and
 in any other number) go to a worker together, at most :data:`BATCH_RUNS` runs
-and :data:`BATCH_BYTES` of traces per task; the worker groups them by
+and :data:`BATCH_BYTES` in memory per task; the worker groups them by
 :func:`fsmrac_cli.running.runner.batch_key` and runs each group in lockstep
 (:func:`~fsmrac_cli.running.runner.simulate_batch`). Each run's file is
 identical to running it alone.
@@ -34,6 +34,7 @@ from typing import Callable, Collection, Optional
 
 from ..parallel import process_pool, warm_kernel
 from ..running.limits import WallTimeExceeded, wall_time_guard
+from ..running.runner import CHUNK_SAMPLES
 from ..simulation.metrics import SUMMARY_METRICS as METRICS
 from ..storage import read_record, read_summary
 from .cancel import RunCancelled, cancellation_check
@@ -41,7 +42,7 @@ from .cancel import RunCancelled, cancellation_check
 
 #: runs per worker task at most
 BATCH_RUNS = 32
-#: trace bytes (record + weights) a batch may hold in memory
+#: bytes a task may hold in memory for its runs (:func:`_run_bytes`)
 BATCH_BYTES = 128e6
 
 
@@ -71,31 +72,52 @@ def shape_key(data: dict) -> str:
 
 
 def _run_bytes(data: dict) -> float:
+    """What a run of a batch holds in a worker (bytes): its rows of the batch's record and weights,
+    the copy of them its result carries (13 signals + up to 32 weights), and its share of the
+    noise buffer (one chunk)."""
+    stream = 8.0 * CHUNK_SAMPLES
     output = data.get("output") or {}
     if output.get("traces", "all") == "none":
-        return 1e3
+        return stream + 1e3
     steps = float(data.get("duration", 50.0)) / float(data.get("plant_step", 1e-4))
-    return 8.0 * (steps / int(output.get("decimate", 10)) + 1) * 45  # 13 signals + up to 32 weights
+    return stream + 2 * 8.0 * (steps / int(output.get("decimate", 10)) + 1) * 45
 
 
 def plan_tasks(jobs: list, workers: int, complete: Collection[str] = ()) -> list[list]:
-    """Jobs cut into tasks: alike jobs together, each task within BATCH_RUNS and BATCH_BYTES,
-    and enough tasks to keep every worker busy; then the jobs in ``complete`` (keys) left
-    out, and the tasks left empty."""
+    """Jobs cut into tasks: alike jobs together, each task within BATCH_RUNS and BATCH_BYTES
+    (:func:`task_sizes`); then the jobs in ``complete`` (keys) left out, and the tasks left empty."""
     groups: dict[str, list] = {}
     for job in jobs:
         groups.setdefault(shape_key(job[1]), []).append(job)
     tasks = []
     for members in groups.values():
-        by_memory = max(1, int(BATCH_BYTES // _run_bytes(members[0][1])))
-        share = math.ceil(len(members) / (2 * workers))  # two tasks per worker at least
-        size = max(1, min(BATCH_RUNS, by_memory, share))
-        if size > 4:
-            size -= size % 4  # whole groups of lanes
-        tasks += [members[i:i + size] for i in range(0, len(members), size)]
+        cap = max(1, min(BATCH_RUNS, int(BATCH_BYTES // _run_bytes(members[0][1]))))
+        if cap > 4:
+            cap -= cap % 4  # whole groups of lanes
+        start = 0
+        for size in task_sizes(len(members), cap, workers):
+            tasks.append(members[start:start + size])
+            start += size
     if complete:
         tasks = [kept for kept in ([job for job in task if job[0] not in complete] for task in tasks) if kept]
     return tasks
+
+
+def task_sizes(n: int, cap: int, workers: int) -> list[int]:
+    """Sizes of the tasks of ``n`` alike runs: full tasks of ``cap`` in rounds of one per worker,
+    then the rest split evenly over one more round, so every worker ends at about the same time
+    and the largest task, hence a worker's peak memory, is ``cap`` whatever ``n`` is (a 100-run
+    sweep's tasks are no smaller than a 1000-run one's). Fewer runs than one full round: two
+    tasks per worker at least, of a multiple of 4 runs where they hold more than 4."""
+    full = n // (cap * workers)
+    if not full:
+        size = max(1, math.ceil(n / (2 * workers)))
+        if size > 4:
+            size -= size % 4  # whole groups of lanes
+        return [min(size, n - start) for start in range(0, n, size)]
+    rest = n - full * cap * workers
+    parts = min(rest, workers)
+    return [cap] * (full * workers) + [rest // parts + (i < rest % parts) for i in range(parts)]
 
 
 class Task(list):
