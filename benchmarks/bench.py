@@ -280,15 +280,17 @@ def batch_rows():
 
 
 PHASES_CODE = """
-import sys, tempfile, time
+import statistics, sys, tempfile, time
 from pathlib import Path
+import numpy as np
 from fsmrac_cli.sweep.spec import load_sweep
 from fsmrac_cli.running import runner
-from fsmrac_cli.storage import write_result
+from fsmrac_cli.storage import write_record, write_result
 t = time.perf_counter()
-spec = load_sweep(sys.argv[1], None, "0:64", ["output.traces=" + sys.argv[2], "output.decimate=" + sys.argv[3]], Path(tempfile.mkdtemp()))
-validation = time.perf_counter() - t
-t = time.perf_counter(); data = [runner.run_data(runner.prepare(r.scenario)) for r in spec.runs]; prepare = time.perf_counter() - t
+spec = load_sweep(sys.argv[1], None, "0:65", ["output.traces=" + sys.argv[2], "output.decimate=" + sys.argv[3]], Path(tempfile.mkdtemp()))
+validation = (time.perf_counter() - t) * 64 / 65
+t = time.perf_counter(); first = runner.run_data(runner.prepare(spec.runs[64].scenario)); once = time.perf_counter() - t
+t = time.perf_counter(); data = [runner.run_data(runner.prepare(r.scenario)) for r in spec.runs[:64]]; prepare = time.perf_counter() - t
 runner.simulate_batch([d.prepared for d in data[:4]], data=data[:4])
 t = time.perf_counter(); results = runner.simulate_batch([d.prepared for d in data], data=data); loop = time.perf_counter() - t
 kernel = sum(r.kernel_seconds for r in results)
@@ -297,13 +299,37 @@ t = time.perf_counter()
 for i, r in enumerate(results):
     write_result(r, directory / f"{i}.h5")
 hdf5 = time.perf_counter() - t
-print(validation, prepare, kernel, loop - kernel, hdf5)
+t = time.perf_counter()
+for i in range(0, 64, 32):
+    write_record([(str(j), results[j], 0.0) for j in range(i, i + 32)], directory / f"batch-{i}.h5")
+record = time.perf_counter() - t
+# the noise of the 64 runs, per chunk as before (draw(n): a new array, scaled, copied into the buffer)
+# against the in-place fill (runner.fill_streams), in turn, same values
+samples = spec.runs[0].scenario.n_steps // spec.runs[0].scenario.steps_per_sample + 1
+def noise(fill):
+    draws = [r.values("streams") for r in (runner.run_data(d.prepared) for d in data)]
+    buffer, stop = np.zeros((len(draws[0]), 64, runner.CHUNK_SAMPLES)), np.full(64, -1)
+    t = time.perf_counter()
+    for start in range(0, samples, runner.CHUNK_SAMPLES):
+        count = min(runner.CHUNK_SAMPLES, samples - start)
+        if fill:
+            runner.fill_streams(draws, stop, buffer, count)
+        else:
+            for b, run in enumerate(draws):
+                for i, draw in enumerate(run):
+                    buffer[i, b, :count] = draw(count)
+    return time.perf_counter() - t
+pairs = [(noise(False), noise(True)) for _ in range(3)]
+before, after = statistics.median(p[0] for p in pairs), statistics.median(p[1] for p in pairs)
+print(validation, once, prepare, kernel, loop - kernel, hdf5, record, before, after)
 """
 
 
 def phase_rows(traces: str, decimate: int):
     """Where the time of 64 challenge runs goes, in one process: sweep expansion and validation,
-    component building (gust tables), kernel, signal drawing (command, noise), HDF5 writing."""
+    the first run's components (one-off imports and compiled-function loads), component building
+    (gust tables), kernel, signal drawing (command, noise), HDF5 files one per run against one batch
+    record per 32 runs, and the noise drawn per chunk as before against in place."""
     out = subprocess.run([sys.executable, "-c", PHASES_CODE, str(FSMRAC), traces, str(decimate)], capture_output=True,
                          text=True, cwd=ROOT, check=True).stdout.split()
     return [float(x) for x in out]
@@ -443,7 +469,7 @@ def main() -> None:
     cores = os.cpu_count() or 1
     for traces, decimate, extra in (("none", 10, ["--set", "output.traces=none"]),
                                     ("all", 100, ["--set", "output.decimate=100"])):
-        validation, build, kern, draw, hdf5 = phase_rows(traces, decimate)
+        validation, once, build, kern, draw, hdf5, record, noise_before, noise_after = phase_rows(traces, decimate)
         big = sweep_1000_rows(extra)
         ideal = 1000 * (kern + draw) / 64 / cores
         label = "output.traces = none" if traces == "none" else "output.decimate = 100"
@@ -451,8 +477,9 @@ def main() -> None:
                   f"{cores} workers", "",
                   "| what | value |", "|---|---|"]
         for n, seconds, files, parent_mib, worker_mib in big:
+            written = f"{files} batch records" if traces == "none" else f"{files} files"
             lines.append(f"| `fsmrac sweep configs/challenge.yaml --seeds 0:{n} --no-plots {' '.join(extra)}`, "
-                         f"end to end | {seconds:.1f} s ({files} files, {n / seconds:.0f} runs/s); peak RSS parent "
+                         f"end to end | {seconds:.1f} s ({written}, {n / seconds:.0f} runs/s); peak RSS parent "
                          f"{parent_mib:.0f} MiB, largest worker {worker_mib:.0f} MiB |")
         rss_ratio = big[-1][4] / big[0][4] if big[0][4] == big[0][4] and big[0][4] > 0 else float("nan")
         lines += [f"| ideal: 1000 x (batch kernel + signal drawing per run) / {cores} cores | {ideal:.2f} s |",
@@ -463,11 +490,18 @@ def main() -> None:
                     if c_loop is not None else []),
                   f"| largest worker's peak RSS, 1000 runs / 100 runs | {rss_ratio:.2f} (target <= 1.10) |",
                   f"| per run, in one process (64 runs): expansion + validation | {validation / 64 * 1e3:.1f} ms |",
-                  f"| per run: building components (gust table) | {build / 64 * 1e3:.1f} ms |",
+                  f"| once per process: the first run's components (imports, compiled filters loaded) | "
+                  f"{once * 1e3:.0f} ms |",
+                  f"| per run: building components (gust table; the filter designed once) | {build / 64 * 1e3:.2f} ms |",
                   f"| per run: kernel (in a batch of 64) | {kern / 64 * 1e3:.1f} ms |",
                   f"| per run: drawing command and noise, packing | {draw / 64 * 1e3:.1f} ms |",
-                  f"| per run: HDF5 file | {hdf5 / 64 * 1e3:.1f} ms |"]
-        print("\n".join(lines[-11:]), flush=True)
+                  f"| per run: noise alone, drawn in place (reference: per chunk into a new array, copied) | "
+                  f"{noise_after / 64 * 1e3:.2f} ms ({noise_before / 64 * 1e3:.2f} ms; "
+                  f"{noise_after / noise_before:.2f}x) |",
+                  *([f"| per run: one batch record per 32 runs, what a sweep writes (reference: one HDF5 file per "
+                     f"run) | {record / 64 * 1e3:.2f} ms ({hdf5 / 64 * 1e3:.1f} ms; {record / hdf5:.2f}x) |"]
+                    if traces == "none" else [f"| per run: HDF5 file | {hdf5 / 64 * 1e3:.1f} ms |"])]
+        print("\n".join(lines[-14:]), flush=True)
 
     if args.suite:
         seconds, modules, signatures, code = suite_rows()
