@@ -1,8 +1,9 @@
 """The runs of the laws study, through the sweep machinery (:mod:`fsmrac_cli.sweep`).
 
-Every run is one HDF5 file ``<out>/runs/<key>.h5`` (``key``: the run's identity, scenario and
-code, :func:`fsmrac_cli.running.runner.run_identity`): a run already complete is read back,
-not rerun, whichever phase asked for it first. Phases, each one process pool:
+Every run is a row of a batch record ``<out>/runs/batch-<hash>.h5`` (the study keeps no traces;
+:func:`fsmrac_cli.storage.write_record`), or of an older study a file ``<out>/runs/<key>.h5``
+(``key``: the run's identity, scenario and code, :func:`fsmrac_cli.running.runner.run_identity`):
+a run already complete is read back, not rerun, whichever phase asked for it first. Phases, each one process pool:
 
 1. tuning, in rounds: every law's grid on the tuning seeds (challenge case), plus the same
    points with the constraint's measurement delay on the delay seeds; then the rule of
@@ -68,16 +69,17 @@ class Runner:
         self.failed: dict[str, str] = {}  # run key -> message of a run that raised
 
     def run(self, specs: list[SweepSpec], what: str) -> list[list[dict]]:
-        from ...sweep.execute import execute, read_row
+        from ...sweep.execute import execute, read_records, read_row
 
         rows: dict[str, dict] = {}
         jobs, seen = [], set()
+        recorded = read_records(self.runs_dir)
         for spec in specs:
             for run in spec.runs:
                 path = self.runs_dir / f"{run.key}.h5"
                 if run.key in rows or run.key in seen:
                     continue
-                row = read_row(path) if path.exists() else None
+                row = recorded.get(run.key) or (read_row(path) if path.exists() else None)
                 if row is not None:
                     rows[run.key] = row
                 else:
@@ -87,7 +89,7 @@ class Runner:
         self.done += len(rows)
         self.ran += len(jobs)
         if jobs:
-            rows.update(execute(jobs, str(specs[0].source.parent), workers=self.workers))
+            rows.update(execute(jobs, str(specs[0].source.parent), workers=self.workers, records=True))
         for key, row in rows.items():  # a run that could not run is the study's error, not the law's: said
             if row["status"] == "failed" and key not in self.failed:
                 self.failed[key] = row["message"]
