@@ -76,11 +76,14 @@ def _run_bytes(data: dict) -> float:
     the copy of them its result carries (13 signals + up to 32 weights), and its share of the
     noise buffer (one chunk)."""
     stream = 8.0 * CHUNK_SAMPLES
-    output = data.get("output") or {}
-    if output.get("traces", "all") == "none":
+    if _no_traces(data):
         return stream + 1e3
     steps = float(data.get("duration", 50.0)) / float(data.get("plant_step", 1e-4))
-    return stream + 2 * 8.0 * (steps / int(output.get("decimate", 10)) + 1) * 45
+    return stream + 2 * 8.0 * (steps / int((data.get("output") or {}).get("decimate", 10)) + 1) * 45
+
+
+def _no_traces(data: dict) -> bool:
+    return (data.get("output") or {}).get("traces", "all") == "none"
 
 
 def plan_tasks(jobs: list, workers: int, complete: Collection[str] = ()) -> list[list]:
@@ -132,7 +135,7 @@ def with_records(tasks: list[list]) -> list[list]:
     (``runs/batch-<hash of the keys>.h5``, beside the run files); the others unchanged."""
     out = []
     for jobs in tasks:
-        if all((data.get("output") or {}).get("traces", "all") == "none" for _, data, _ in jobs):
+        if all(_no_traces(data) for _, data, _ in jobs):
             task = Task(jobs)
             digest = hashlib.sha256("\n".join(key for key, _, _ in jobs).encode()).hexdigest()[:16]
             task.record = Path(jobs[0][2]).parent / f"batch-{digest}.h5"
