@@ -154,16 +154,21 @@ def simulate(scenario, progress: Optional[Callable[[float], None]] = None,
 
 
 def simulate_batch(prepared: Sequence[Prepared], progress: Optional[Callable[[float], None]] = None,
-                   data: Optional[Sequence[RunData]] = None) -> list[SimulationResult]:
+                   data: Optional[Sequence[RunData]] = None, pause_at: Sequence[int] = (),
+                   on_pause: Optional[Callable[["Pause"], None]] = None) -> list[SimulationResult]:
     """Run scenarios of one structure in lockstep; each result is bit-identical to the run alone.
 
-    Raises ValueError if their :func:`batch_key` differ.
+    ``pause_at``: plant-step indices of sample instants (multiples of the steps per sample) at
+    which ``on_pause`` is called with a :class:`Pause` (the kernel call is split there, which
+    changes no bit of the run). Raises ValueError if their :func:`batch_key` differ.
     """
     runs = list(data) if data is not None else [run_data(p) for p in prepared]
     if len({batch_key(r) for r in runs}) > 1:
         raise ValueError("simulate_batch: the scenarios differ in structure; group them by batch_key first")
     first = runs[0]
     comp = first.compiled
+    if any(p % first.prepared.scenario.steps_per_sample for p in pause_at):
+        raise ValueError("simulate_batch: pause_at must be sample instants (multiples of the steps per sample)")
     lay = comp.layout
     scenario = first.prepared.scenario
     h, m = scenario.plant_step, scenario.steps_per_sample
@@ -233,9 +238,17 @@ def simulate_batch(prepared: Sequence[Prepared], progress: Optional[Callable[[fl
                 for i, draw in enumerate(draws[b]):
                     stream[i, b, :count] = draw(count)
         call = time.perf_counter()
-        row = _call(comp, n_begin, n_end, n_final, h, m, decimate, first_sample, row,
-                    X, P, VS, VSO, SP, SI, SV, SVO, SS, SSO, TAB, TABN, command, stream, record, wrecord, stop,
-                    reason, rows)
+        segment = n_begin
+        for cut in sorted(int(p) for p in pause_at if n_begin <= p < n_end) + [n_end]:
+            if cut > segment:
+                row = _call(comp, segment, cut, n_final, h, m, decimate, first_sample, row,
+                            X, P, VS, VSO, SP, SI, SV, SVO, SS, SSO, TAB, TABN, command, stream, record, wrecord,
+                            stop, reason, rows)
+            if cut < n_end and on_pause is not None:
+                on_pause(Pause(cut, n_end, X.copy(), VS.copy(), VSO, stop.copy(), lay, _advance_from(
+                    comp, cut, n_end, n_final, h, m, first_sample, P, VSO, SP, SI, SV, SVO, SS.copy(), SSO, TAB,
+                    TABN, command, stream, n_cols, n_weights)))
+            segment = cut
         kernel_seconds += time.perf_counter() - call
         if progress is not None:
             progress(min(1.0, n_end / (n_final + 1)))
@@ -307,6 +320,54 @@ def _call(comp, n_begin, n_end, n_final, h, m, decimate, first_sample, row, X, P
     return out
 
 
+@dataclass(frozen=True)
+class Pause:
+    """A batch stopped at the sample instant ``n`` (plant steps) by :func:`simulate_batch`: copies
+    of the kernel's per-run states there (``X`` scalar, ``VS`` vector states at offsets ``VSO``,
+    ``stop`` >= 0 for a run that stopped), and :meth:`advance`, which runs copies of a state on
+    from ``n`` with the run's own exogenous inputs (command, draws, tables, batch-wide states).
+    The inputs are those of the current chunk: ``advance`` reaches at most plant step ``chunk_end``."""
+
+    n: int
+    chunk_end: int
+    X: np.ndarray
+    VS: np.ndarray
+    VSO: np.ndarray
+    stop: np.ndarray
+    layout: object
+    _advance: Callable
+
+    def advance(self, X: np.ndarray, VS: np.ndarray, samples: int,
+                run: int = 0) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """States ``X`` (B, states), ``VS`` (B, vector states) of B copies of run ``run`` advanced
+        by ``samples`` samples from ``n``, with its inputs; returns new ``X``, ``VS`` and the
+        stop steps (-1: none)."""
+        return self._advance(np.array(X, dtype=float), np.array(VS, dtype=float), samples, run)
+
+
+def _advance_from(comp, n, chunk_end, n_final, h, m, first_sample, P, VSO, SP, SI, SV, SVO, SS, SSO, TAB, TABN,
+                  command, stream, n_cols, n_weights) -> Callable:
+    """The kernel call of :meth:`Pause.advance`: the arguments of ``_call`` bound at instant ``n``."""
+    P, TAB, TABN, stream = P.copy(), TAB.copy(), TABN.copy(), stream.copy()
+
+    def advance(X, VS, samples, run):
+        end = n + samples * m
+        if end > min(chunk_end, n_final + 1):
+            raise ValueError(f"Pause.advance: {samples} samples from step {n} leave the chunk or the run "
+                             f"(at most step {min(chunk_end, n_final + 1)})")
+        b = X.shape[0]
+        pick = np.full(b, run)
+        rows_out = samples * m + 2
+        stop = np.full(b, -1, dtype=np.int64)
+        _call(comp, n, end, n_final, h, m, 1, first_sample, 0, X, np.ascontiguousarray(P[pick]), VS, VSO, SP, SI,
+              SV, SVO, SS.copy(), SSO, np.ascontiguousarray(TAB[:, pick]), np.ascontiguousarray(TABN[:, pick]),
+              command, np.ascontiguousarray(stream[:, pick]), np.zeros((b, rows_out, n_cols)),
+              np.zeros((b, rows_out, n_weights)), stop, np.full(b, -1, dtype=np.int64), np.zeros(b, dtype=np.int64))
+        return X, VS, stop
+
+    return advance
+
+
 def _recorded_size(lay, vstates0) -> int:
     if lay.recorded is None:
         return 0
@@ -341,4 +402,4 @@ def run_identity(scenario) -> str:
     return hashlib.sha256((scenario.identity() + engine.code_identity()).encode()).hexdigest()
 
 
-__all__ = ["CHUNK_SAMPLES", "Prepared", "prepare", "simulate", "simulate_batch", "batch_key", "math"]
+__all__ = ["CHUNK_SAMPLES", "Pause", "Prepared", "prepare", "simulate", "simulate_batch", "batch_key", "math"]
