@@ -11,7 +11,7 @@ from typing import Optional
 from ..extra_analyses import run_analyses
 from ..plant import ACTUATORS
 from ..running import design_law
-from . import design_summary, frequency, l1_margin, open_loop, stability  # noqa: F401  (each registers its sections)
+from . import design_summary, frequency, l1_margin, open_loop, run_linearisation, stability  # noqa: F401  (each registers its sections)
 from .registry import AnalysisContext, applicable
 
 
