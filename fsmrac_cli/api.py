@@ -15,7 +15,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Callable, Optional
+from typing import Callable, Optional, Sequence
 
 from .config import Scenario
 from .running.limits import wall_time_guard
@@ -197,14 +197,23 @@ def design_summary(scenario: Scenario) -> dict:
 
 
 def analysis_report(scenario: Scenario, directory: Path, open_loop_angle_rad: Optional[float] = None,
-                    open_loop_rate_rad_s: Optional[float] = None) -> dict:
+                    open_loop_rate_rad_s: Optional[float] = None, run: Optional[Path] = None,
+                    at: Sequence[float] = ()) -> dict:
     """What ``fsmrac analyze`` prints: every registered analysis the scenario's law offers what
     it needs (:mod:`fsmrac_cli.analysis.registry`): the design, the open-loop wing rock, the
     MFC's transfer functions (Bode plots written to ``directory``), the sampled and linearised
-    loop stability, the L1 delay margin."""
+    loop stability, the L1 delay margin; with ``run`` and ``at`` the run's linearisation at those times."""
     from .analysis.report import analysis_report as report
 
-    return report(scenario, directory, open_loop_angle_rad, open_loop_rate_rad_s)
+    return report(scenario, directory, open_loop_angle_rad, open_loop_rate_rad_s, run, at)
+
+
+def run_linearisation(run: Path, at: Sequence[float], samples: int = 1) -> dict:
+    """The loop linearised about the state and weights of the run file ``run`` at the times ``at`` (s)
+    (:mod:`fsmrac_cli.analysis.run_linearisation`; LinearisationError, a ValueError, on bad input)."""
+    from .analysis.run_linearisation import linearise_run
+
+    return linearise_run(run, at, samples)
 
 
 def lyapunov_bounds(run: dict) -> dict:

@@ -6,7 +6,7 @@ registers it; a new one is imported here. Analyses that plug-ins register
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Optional
+from typing import Optional, Sequence
 
 from ..extra_analyses import run_analyses
 from ..plant import ACTUATORS
@@ -16,11 +16,14 @@ from .registry import AnalysisContext, applicable
 
 
 def analysis_report(scenario, directory: Path, open_loop_angle_rad: Optional[float] = None,
-                    open_loop_rate_rad_s: Optional[float] = None) -> dict:
-    """The report sections of every applicable analysis; figures are written to ``directory``."""
+                    open_loop_rate_rad_s: Optional[float] = None, run: Optional[Path] = None,
+                    at: Sequence[float] = ()) -> dict:
+    """The report sections of every applicable analysis; figures are written to ``directory``.
+    ``run`` and ``at``: a run file and times for the run's linearisation (:mod:`.run_linearisation`)."""
     law = design_law(scenario)
     context = AnalysisContext(scenario, law, Path(directory), {"open_loop_angle_rad": open_loop_angle_rad,
-                                                             "open_loop_rate_rad_s": open_loop_rate_rad_s})
+                                                             "open_loop_rate_rad_s": open_loop_rate_rad_s,
+                                                             "run": run, "at": list(at)})
     report: dict = {}
     servo = not ACTUATORS.get(scenario.actuator.kind).build(scenario.actuator).ideal
     for analysis in applicable(law, servo):

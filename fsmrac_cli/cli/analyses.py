@@ -46,10 +46,40 @@ def print_tree(data, indent: int = 0) -> None:
             typer.echo(f"{pad}{key}: {value}")
 
 
+def parse_times(values: List[str]) -> list[float]:
+    """``--at 1 --at 2,3`` -> [1.0, 2.0, 3.0] (seconds; exit 2 on a word that is not a number)."""
+    out = []
+    for value in values:
+        for word in value.replace(",", " ").split():
+            try:
+                out.append(float(word))
+            except ValueError:
+                fail(f"--at {word}: not a time in seconds. Fix: e.g. --at 2.5 (repeatable, or --at 1,2,3).")
+    return out
+
+
+def print_linearisation(report: dict) -> None:
+    """``analyze --run FILE --at T``: one row per time, then the fastest mode's states."""
+    typer.echo(f"{report['run']}: {report['scenario']} ({report['controller']}), {report['status']}"
+               + (f" at {report['diverged_at_s']:g} s" if report["status"] == "diverged" else "")
+               + "; rerun reproduces the file bit for bit")
+    rows = []
+    for entry in report["times"]:
+        mode = entry["fastest_mode"]
+        rows.append([f"{entry['time_s']:g}", str(entry["loop_states"]), f"{entry['spectral_radius']:.9f}",
+                     str(entry["unstable_modes"]), f"{mode['growth_rate_1_s']:.4g}", f"{mode['frequency_hz']:.4g}",
+                     ", ".join(f"{p['state']} {p['share']:.2f}" for p in mode["participation"][:3])])
+    print_table(f"loop linearised about the run (sample map {report['sample_map_s']:g} s; unstable: growth > "
+                f"{report['unstable_rate_1_s']:g} 1/s)",
+                ["t (s)", "loop states", "spectral radius", "unstable", "fastest growth (1/s)", "its frequency (Hz)",
+                 "participation (largest)"], rows)
+
+
 @app.command()
 def analyze(
-    file: Annotated[Path, typer.Argument(metavar="FILE", help="Scenario YAML file.")],
-    run_file: Annotated[Optional[Path], typer.Option("--run", metavar="FILE", help="FS-MRAC run (.h5) for the Lyapunov bounds (4.32), (4.33).")] = None,
+    file: Annotated[Optional[Path], typer.Argument(metavar="[FILE]", help="Scenario YAML file (optional with --at: the run's own scenario is used).")] = None,
+    run_file: Annotated[Optional[Path], typer.Option("--run", metavar="FILE", help="Run (.h5 of 'fsmrac run'): for the Lyapunov bounds (4.32), (4.33) of an FS-MRAC run, or the run to linearise with --at.")] = None,
+    at: Annotated[Optional[List[str]], typer.Option("--at", metavar="T", help="Linearise the loop about the --run's state and weights at these times (s; repeatable or comma-separated): eigenvalues, the fastest unstable mode, the states in it.")] = None,
     set_: SetOption = None,
     unset: UnsetOption = None,
     out: Annotated[Optional[Path], typer.Option("--out", metavar="DIR", help="Directory for the Bode plots (default results/analysis/<name>).")] = None,
@@ -57,12 +87,25 @@ def analyze(
     open_loop_angle_deg: Annotated[Optional[float], typer.Option("--open-loop-angle-deg", help="Initial roll angle (deg) of the open-loop analysis (default: the plant's, or 0.1 rad if it starts at rest at the origin).")] = None,
     open_loop_rate_deg_s: Annotated[Optional[float], typer.Option("--open-loop-rate-deg-s", help="Initial roll rate (deg/s) of the open-loop analysis.")] = None,
 ) -> None:
-    """Design, open-loop wing rock, MFC transfer functions and Bode plots, sampled and linearised loop stability, Lyapunov bounds."""
+    """Design, open-loop wing rock, MFC transfer functions and Bode plots, sampled and linearised loop stability, Lyapunov bounds.
+
+    With --run FILE --at T: the loop linearised about that run's state and weights at T (writes nothing)."""
     set_ = with_unset(set_, unset)
-    from ..api import analysis_report, lyapunov_bounds
+    from ..analysis.run_linearisation import LinearisationError
+    from ..api import analysis_report, lyapunov_bounds, run_linearisation
     from ..errors import OutputError
     from ..storage import check_writable, read_result
 
+    times = parse_times(at) if at is not None else []
+    if at is not None and (file is None or run_file is None):
+        if file is None and set_:
+            fail("--set/--unset: change a scenario FILE; --run FILE --at T linearises the run's own stored scenario. "
+                 "Fix: drop --set, or run the changed scenario with 'fsmrac run' and analyse that file.")
+        _linearise(file, run_file, times, json_, run_linearisation)
+        return
+    if file is None:
+        fail("analyze: missing FILE (a scenario YAML file). Fix: fsmrac analyze configs/challenge.yaml, "
+             "or linearise a run with fsmrac analyze --run RUN.h5 --at T.")
     scenario = read_scenario(file, set_)
     directory = out or Path("results") / "analysis" / scenario.name
     run_data = None
@@ -80,10 +123,14 @@ def analyze(
         check_writable(directory)
     except OutputError as exc:
         fail(str(exc))
-    report = analysis_report(scenario, directory,
-                             None if open_loop_angle_deg is None else math.radians(open_loop_angle_deg),
-                             None if open_loop_rate_deg_s is None else math.radians(open_loop_rate_deg_s))
-    if run_file is not None:
+    try:
+        report = analysis_report(scenario, directory,
+                                 None if open_loop_angle_deg is None else math.radians(open_loop_angle_deg),
+                                 None if open_loop_rate_deg_s is None else math.radians(open_loop_rate_deg_s),
+                                 run_file, times)
+    except LinearisationError as exc:
+        fail(str(exc))
+    if run_file is not None and not times:  # with --at the run is the linearisation's
         try:
             report["lyapunov_bounds"] = lyapunov_bounds(run_data)
         except (KeyError, ValueError) as exc:
@@ -91,7 +138,26 @@ def analyze(
     if json_:
         typer.echo(json.dumps(jsonable(report), indent=2))
     else:
+        linearised = report.pop("run_linearisation", None)
         print_tree(report)
+        if linearised is not None:
+            print_linearisation(linearised)
+
+
+def _linearise(file, run_file, times, json_, run_linearisation) -> None:
+    """``analyze --run FILE --at T``: only the run's linearisation (its own stored scenario)."""
+    from ..analysis.run_linearisation import LinearisationError
+
+    if run_file is None:
+        fail("--at: needs the run to linearise. Fix: fsmrac analyze --run RUN.h5 --at T (RUN.h5 written by 'fsmrac run').")
+    try:
+        report = run_linearisation(run_file, times)
+    except LinearisationError as exc:
+        fail(str(exc))
+    if json_:
+        typer.echo(json.dumps(jsonable(report), indent=2))
+    else:
+        print_linearisation(report)
 
 
 def _sweep_margins(file, set_, workers, rms_factor, only, out, json_, no_progress) -> None:
