@@ -50,16 +50,27 @@ def study_laws(
                                                      "configs/laws/study/protocol.yaml).")] = None,
     note: Annotated[str, typer.Option("--note", metavar="TEXT", help="A remark on the machine put beside the wall "
                                       "time in the report (e.g. 'under load').")] = "",
+    linearisation: Annotated[bool, typer.Option("--linearisation", help="Only regenerate linearisation.md (the loop "
+                                                "linearised along one diverging MRAC + e-mod run, a few seconds), not "
+                                                "the study; LAWS.md includes it at its next generation.")] = False,
     no_progress: NoProgress = False,
 ) -> None:
     """Every law of configs/laws/ tuned by one protocol (constraints: no divergence, delay margin, command
     activity), then ranked on a matrix of scenarios with paired intervals: LAWS.md with tables and figures."""
     from ..errors import ConfigError, OutputError
-    from ..studies.laws import PROTOCOL, default_out
+    from ..studies.laws import PROTOCOL, default_out, write_linearisation
     from ..studies.laws import study_laws as run_study
+    from ..storage import check_writable
 
     if out is None:  # a quick report never overwrites the committed full one by default
         out = default_out(quick)
+    if linearisation:
+        try:
+            check_writable(out)
+        except OutputError as exc:
+            fail(str(exc))
+        typer.echo(f"wrote {write_linearisation(out)}")
+        return
     log = (lambda message: None) if no_progress else (lambda message: typer.echo(message, err=True))
     try:
         path = run_study(out, workers=workers, quick=quick, log=log, protocol_path=protocol or PROTOCOL,

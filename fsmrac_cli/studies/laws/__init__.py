@@ -8,6 +8,7 @@ Rooms:
 - :mod:`.statistics`: success rates (Wilson), rank statistics with failures counted, paired
   intervals against the reference, agreement between scenarios;
 - :mod:`.figures`: the trade-off curves and the scenario matrix;
+- :mod:`.linearisation`: the loop linearised along one diverging MRAC + e-mod run (``linearisation.md``);
 - :mod:`.report`: ``LAWS.md``.
 
 ``--quick`` runs the same pipeline small (short runs, few seeds, thinned grids) and writes to
@@ -22,6 +23,7 @@ from pathlib import Path
 from typing import Callable, Optional
 
 from ...storage import check_writable
+from .linearisation import write as write_linearisation
 from .protocol import PROTOCOL, Protocol, load_protocol
 from .runs import Runner, chowdhary, entries, evaluate, l1_details, plan, reference_entry, tradeoffs, tune
 from .statistics import ranking
@@ -59,6 +61,8 @@ def study_laws(out: Optional[Path] = None, workers: Optional[int] = None, quick:
     rankings = {scenario: ranking(by_entry, reference) for scenario, by_entry in results.items()}
     plot_tradeoffs(curves, {law.name: law.label for law in protocol.laws}, protocol.constraints, out)
     plot_matrix(rankings, labels, {s: t for s, (t, _) in protocol.scenarios.items()}, out)
+    if not quick:  # its run diverges at 6.6 s, after the quick runs' 5 s
+        write_linearisation(out)
     parts = {"labels": labels, "reference": reference, "rankings": rankings, "tuning": tuning, "curves": curves,
              "l1": l1_details(protocol, entry_list, log), "chowdhary": chowdhary(log),
              "counts": {"ran": runner.ran, "done": runner.done, "failed": dict(runner.failed)}, "plan": planned, "workers": workers or os.cpu_count() or 1,
@@ -66,4 +70,4 @@ def study_laws(out: Optional[Path] = None, workers: Optional[int] = None, quick:
     return write_report(out, protocol, parts, quick, time.perf_counter() - started)
 
 
-__all__ = ["FULL_OUT", "PROTOCOL", "QUICK_OUT", "default_out", "load_protocol", "study_laws"]
+__all__ = ["FULL_OUT", "PROTOCOL", "QUICK_OUT", "default_out", "load_protocol", "study_laws", "write_linearisation"]

@@ -13,6 +13,7 @@ from typing import Optional
 from ...markdown import table
 from ...storage import atomic_path
 from ...sweep.spec import value_label
+from . import linearisation
 from .protocol import Protocol
 from .statistics import flips, kendall_tau
 
@@ -294,6 +295,7 @@ def write_report(out: Path, protocol: Protocol, parts: dict, quick: bool, second
     lines += matrix
     lines += l1_section(parts["l1"], protocol)
     lines += chowdhary_section(parts["chowdhary"])
+    lines += linearisation.section(out)
     lines += ["## RBF approximation of the thesis's wing-rock term", "",
               "Least-squares fit of a Gaussian RBF network (bias, n × n centres spanning the box, widths = spacing) to "
               "Δ(φ, p) of (2.4) (fsmrac_cli/analysis/approximation.py); the state basis (3.11) represents it exactly. "
