@@ -75,7 +75,7 @@ def markdown(report: dict) -> str:
              f"The run diverges at {report['diverged_at_s']:g} s (|aileron| above its bound); the rerun reproduces "
              "the recorded traces bit for bit. At each time the full state (plant, actuator, sensor, controller, "
              f"the five weights) is perturbed and the one-sample map ({report['sample_map_s']:g} s) differentiated "
-             "(`fsmrac analyze --run FILE --at T`, docs/analyses.md); the growth rate and frequency are those of the "
+             "(`fsmrac analyze --run FILE --at T`, docs/commands.md); the growth rate and frequency are those of the "
              "eigenvalue of largest real part, s = ln(λ)/T_s; the participation factors (unit-free, summing to 1 "
              "over the loop's states) say which states make the mode.", "",
              "| t (s) | max \\|W\\| | spectral radius | unstable modes | fastest growth (1/s) | frequency (Hz) | "
