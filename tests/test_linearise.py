@@ -202,3 +202,17 @@ def test_a_run_file_that_no_longer_reproduces_is_refused(tmp_path):
         f"error: {path}: --run: running its scenario again does not reproduce the file (signal roll_angle first "
         f"differs at t = 0.2 s; code hash {code_hash} in the file, {code_hash} now). Fix: run the scenario again "
         "with 'fsmrac run' and analyse the new file.")
+
+
+def test_the_laws_report_holds_the_section_its_generator_writes_from_the_committed_numbers():
+    """LAWS.md was edited by hand with the section studies/laws/report.py writes from linearisation.json."""
+    from fsmrac_cli.studies.laws.linearisation import section
+
+    from conftest import ROOT
+
+    lines = section(ROOT / "results/laws")
+    assert lines[0] == "## Why e-mod and projection diverge: the loop linearised along a run"
+    assert "\n".join(lines) in (ROOT / "results/laws/LAWS.md").read_text()
+    cases = json.loads((ROOT / "results/laws/linearisation.json").read_text())["cases"]
+    assert [c["label"] for c in cases] == ["MRAC + e-mod", "MRAC + projection"]
+    assert all(c["reproduced"]["bit_for_bit"] and c["status"] == "diverged" for c in cases)

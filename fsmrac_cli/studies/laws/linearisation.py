@@ -1,18 +1,22 @@
-"""Why MRAC + e-mod diverges on some seeds: the loop linearised along one diverging run of the
-laws study (issue 17), written to ``linearisation.md`` and ``linearisation.json`` beside ``LAWS.md``.
+"""Why MRAC + e-mod and MRAC + projection diverge on some seeds: the loop linearised along one
+diverging run of each in the laws study (issue 17), written to ``linearisation.md`` and
+``linearisation.json`` beside ``LAWS.md``.
 
-The run is the study's evaluation of MRAC + e-mod at its chosen gains (LAWS.md, "How the gains
-were chosen": gamma = 3, sigma_e = 0.001) on the 20 deg step scenario, seed 7, which diverges
-at 6.56 s (11 of the 32 seeds diverge there). It is run again here (a few seconds; the study is
-not), then linearised with :func:`fsmrac_cli.analysis.run_linearisation.linearise_run` at
-:data:`TIMES`. ``fsmrac study laws --linearisation`` regenerates both files alone; the full
-study regenerates them too, and :func:`section` puts their summary into ``LAWS.md``.
+The runs (:data:`CASES`): MRAC + e-mod at the study's chosen gains (LAWS.md, "How the gains were
+chosen": gamma = 3, sigma_e = 0.001) on the 20 deg step scenario, seed 7, which diverges at 6.56 s
+(11 of the 32 evaluation seeds diverge there); MRAC + projection at a grid point of its tuning
+that failed the no-divergence constraint (gamma = 100, bound = 10) on the challenge case, tuning
+seed 105, which diverges at 28.9 s. Each is run again here (seconds; the study is not), then
+linearised with :func:`fsmrac_cli.analysis.run_linearisation.linearise_run` at its times.
+``fsmrac study laws --linearisation`` regenerates both files alone; the full study regenerates
+them too, and :func:`section` puts their summary into ``LAWS.md``.
 """
 
 from __future__ import annotations
 
 import json
 import tempfile
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -22,18 +26,36 @@ from ...config import load_scenario
 from ...running import simulate
 from ...storage import atomic_path, read_result, write_result
 
-CONFIG = Path("configs/laws/mrac_emod.yaml")
-#: the study's chosen gains and the 20 deg step scenario (protocol.yaml: command_20), seed 7
-OVERRIDES = ("controller.gamma=3", "controller.update.sigma_e=0.001", "command.amplitude_deg=20",
-             "disturbance.seed=7", "noise.seed=7")
-TIMES = (1.0, 2.0, 3.0, 4.0, 5.0, 5.5, 6.0, 6.2, 6.4, 6.5, 6.55)
 JSON_NAME, MD_NAME = "linearisation.json", "linearisation.md"
 
 
-def command_line() -> str:
-    sets = " ".join(f"--set {o}" for o in OVERRIDES)
-    return f"fsmrac run {CONFIG} {sets} --out DIR && fsmrac analyze --run DIR/laws_mrac_emod.h5 " + \
-        " ".join(f"--at {t:g}" for t in TIMES)
+@dataclass(frozen=True)
+class Case:
+    label: str
+    config: str
+    overrides: tuple[str, ...]
+    times: tuple[float, ...]
+    why: str
+
+    def command_line(self) -> str:
+        sets = " ".join(f"--set {o}" for o in self.overrides)
+        name = Path(self.config).stem
+        return (f"fsmrac run {self.config} {sets} --out DIR && fsmrac analyze --run DIR/laws_{name}.h5 "
+                + " ".join(f"--at {t:g}" for t in self.times))
+
+
+CASES = (
+    Case("MRAC + e-mod", "configs/laws/mrac_emod.yaml",
+         ("controller.gamma=3", "controller.update.sigma_e=0.001", "command.amplitude_deg=20",
+          "disturbance.seed=7", "noise.seed=7"),
+         (1.0, 2.0, 3.0, 4.0, 5.0, 5.5, 6.0, 6.2, 6.4, 6.5, 6.55),
+         "the study's chosen gains (γ = 3, σ_e = 0.001) on the 20° step, evaluation seed 7"),
+    Case("MRAC + projection", "configs/laws/mrac_projection.yaml",
+         ("controller.gamma=100", "controller.update.bound=10", "disturbance.seed=105", "noise.seed=105"),
+         (5.0, 10.0, 20.0, 25.0, 27.0, 28.0, 28.5, 28.8, 28.9),
+         "a tuning grid point that failed the no-divergence constraint (γ = 100, bound 10) on the challenge "
+         "case, tuning seed 105"),
+)
 
 
 def trace_frequency(signals: dict, weights: np.ndarray, start: float, stop: float) -> float:
@@ -47,18 +69,17 @@ def trace_frequency(signals: dict, weights: np.ndarray, start: float, stop: floa
     return crossings / 2.0 / (stop - start)
 
 
-def compute(root: Path = Path(".")) -> dict:
-    """Run the case and linearise it; the numbers of both files."""
-    scenario = load_scenario(root / CONFIG, list(OVERRIDES))
+def compute_case(case: Case, root: Path = Path(".")) -> dict:
+    """Run one case and linearise it at its times; its numbers in both files."""
+    scenario = load_scenario(root / case.config, list(case.overrides))
     with tempfile.TemporaryDirectory() as directory:
         path = write_result(simulate(scenario), Path(directory) / f"{scenario.name}.h5")
-        report = linearise_run(path, list(TIMES))
+        report = linearise_run(path, list(case.times))
         run = read_result(path)
     stop = report["diverged_at_s"]
     weights = run["weights"]
     t = run["signals"]["time"]
-    report["run"] = "(a temporary file)"
-    report["command"] = command_line()
+    report.update(run="(a temporary file)", label=case.label, why=case.why, command=case.command_line())
     report["trace"] = {
         "weight_swing_hz": trace_frequency(run["signals"], weights, stop - 1.5, stop - 0.05),
         "max_abs_weight_last_1_5_s": float(np.max(np.abs(weights[t >= stop - 1.5]))),
@@ -67,17 +88,11 @@ def compute(root: Path = Path(".")) -> dict:
     return report
 
 
-def markdown(report: dict) -> str:
-    lines = ["# The loop linearised along a diverging MRAC + e-mod run", "",
-             "Generated by `fsmrac study laws --linearisation` (fsmrac_cli/studies/laws/linearisation.py) from the "
-             "run it makes again, the laws study's MRAC + e-mod at its chosen gains (γ = 3, σ_e = 0.001) on the "
-             "20° step, seed 7; by hand:", "", "```sh", report["command"], "```", "",
+def case_markdown(report: dict) -> list[str]:
+    lines = [f"## {report['label']}", "", f"{report['why'][0].upper()}{report['why'][1:]}; by hand:", "",
+             "```sh", report["command"], "```", "",
              f"The run diverges at {report['diverged_at_s']:g} s (|aileron| above its bound); the rerun reproduces "
-             "the recorded traces bit for bit. At each time the full state (plant, actuator, sensor, controller, "
-             f"the five weights) is perturbed and the one-sample map ({report['sample_map_s']:g} s) differentiated "
-             "(`fsmrac analyze --run FILE --at T`, docs/commands.md); the growth rate and frequency are those of the "
-             "eigenvalue of largest real part, s = ln(λ)/T_s; the participation factors (unit-free, summing to 1 "
-             "over the loop's states) say which states make the mode.", "",
+             "the recorded traces bit for bit.", "",
              "| t (s) | max \\|W\\| | spectral radius | unstable modes | fastest growth (1/s) | frequency (Hz) | "
              "largest participation |", "|---:|---:|---:|---:|---:|---:|---|"]
     for entry in report["times"]:
@@ -88,11 +103,26 @@ def markdown(report: dict) -> str:
                      f"{entry['spectral_radius']:.9f} | {entry['unstable_modes']} | {mode['growth_rate_1_s']:.3g} | "
                      f"{mode['frequency_hz']:.3g} | "
                      + ", ".join(f"{p['state']} {p['share']:.2f}" for p in mode["participation"][:4]) + " |")
-    trace = report["trace"]
-    lines += ["", f"In the recorded trace the weight W[0] swings at {trace['weight_swing_hz']:.2f} Hz over the last "
-              f"1.5 s before the divergence, with weights up to {trace['max_abs_weight_last_1_5_s']:.2f}.", ""]
-    lines += summary(report) + [""]
+    return lines + [""] + summary(report) + [""]
+
+
+def markdown(reports: list[dict]) -> str:
+    lines = ["# The loop linearised along diverging runs of the laws study", "",
+             "Generated by `fsmrac study laws --linearisation` (fsmrac_cli/studies/laws/linearisation.py) from the "
+             "runs it makes again. At each time the full state (plant, actuator, sensor, controller, the five "
+             f"weights) is perturbed and the one-sample map ({reports[0]['sample_map_s']:g} s) differentiated "
+             "(`fsmrac analyze --run FILE --at T`, docs/commands.md); the growth rate and frequency are those of the "
+             "eigenvalue of largest real part, s = ln(λ)/T_s; the participation factors (unit-free, summing to 1 "
+             "over the loop's states) say which states make the mode. max |W| is the largest weight there. The "
+             "frozen-time linearisation of a loop that is itself oscillating varies within a swing: read the growth "
+             "rates as a band, not a curve.", ""]
+    for report in reports:
+        lines += case_markdown(report)
     return "\n".join(lines)
+
+
+#: an unstable mode below this frequency (Hz) is a slow one, not the swing
+SWING_HZ = 0.5
 
 
 def summary(report: dict) -> list[str]:
@@ -100,44 +130,46 @@ def summary(report: dict) -> list[str]:
     times = report["times"]
     mode = [e["fastest_mode"] for e in times]
     quiet = [e["time_s"] for e, m in zip(times, mode) if not m["unstable"]]
-    slow = [e for e, m in zip(times, mode) if m["unstable"] and m["frequency_hz"] == 0]
-    swing = [e for e, m in zip(times, mode) if m["unstable"] and m["frequency_hz"] > 0]
+    slow = [e for e, m in zip(times, mode) if m["unstable"] and m["frequency_hz"] < SWING_HZ]
+    swing = [e for e, m in zip(times, mode) if m["unstable"] and m["frequency_hz"] >= SWING_HZ]
     out = [f"- No unstable mode at {', '.join(f'{t:g}' for t in quiet)} s."] if quiet else []
     if slow:
         at = ", ".join(f"{e['time_s']:g}" for e in slow)
-        out.append(f"- A slow real mode is unstable at {at} s (at most "
-                   f"{max(e['fastest_mode']['growth_rate_1_s'] for e in slow):.2f} 1/s; mostly "
-                   f"{slow[0]['fastest_mode']['participation'][0]['state']}): a drift, not the divergence.")
+        out.append(f"- Only a slow mode (below {SWING_HZ:g} Hz) is unstable at {at} s: growth at most "
+                   f"{max(e['fastest_mode']['growth_rate_1_s'] for e in slow):.2f} 1/s; at {slow[0]['time_s']:g} s "
+                   f"mostly {slow[0]['fastest_mode']['participation'][0]['state']}.")
     if not swing:
-        return out + ["- No oscillatory unstable mode at the times analysed."]
+        return out + [f"- No unstable mode of {SWING_HZ:g} Hz or more at the times analysed."]
     growth = [e["fastest_mode"]["growth_rate_1_s"] for e in swing]
     hz = [e["fastest_mode"]["frequency_hz"] for e in swing]
-    names = sorted({p["state"] for e in swing for p in e["fastest_mode"]["participation"][:3]})
     later = [e for e in times if e["time_s"] >= swing[0]["time_s"]]
-    where = ("at every time analysed" if len(later) == len(swing) else f"at {len(swing)} of the {len(later)} times analysed")
+    where = "at every time analysed from then on" if len(later) == len(swing) else \
+        f"at {len(swing)} of the {len(later)} times analysed from then on"
+    trace = report["trace"]
+    inside = "within" if min(hz) <= trace["weight_swing_hz"] <= max(hz) else "outside"
+    names = sorted({p["state"] for e in swing for p in e["fastest_mode"]["participation"][:3]})
+    weights = [n for n in names if " W[" in n]
     out += [
-        f"- From {swing[0]['time_s']:g} s to the divergence an oscillatory mode is unstable {where}: "
-        f"{hz[0]:.2f} Hz at {swing[0]['time_s']:g} s rising to {hz[-1]:.2f} Hz at {swing[-1]['time_s']:g} s as the "
-        f"weights grow, growth rate {min(growth):.2f} to {max(growth):.2f} 1/s (it varies within the swing: the "
-        f"state it is linearised about oscillates). The recorded weight W[0] swings at "
-        f"{report['trace']['weight_swing_hz']:.2f} Hz on average over the last 1.5 s, the weights reaching "
-        f"{report['trace']['max_abs_weight_last_1_5_s']:.1f}: the mode of the linearised loop is the swing seen "
-        "before the aileron hits its bound.",
-        f"- The states that make it (three largest participations at each of those times): {', '.join(names)}: "
-        "roll rate, actuator and the weight on φ together, i.e. the weights' own dynamics in the loop, which the "
-        "linearisation about W = 0 (analysis/stability.py) cannot show.",
+        f"- From {swing[0]['time_s']:g} s an oscillatory mode is unstable {where}: {hz[0]:.2f} Hz at "
+        f"{swing[0]['time_s']:g} s, {hz[-1]:.2f} Hz at {swing[-1]['time_s']:g} s ({min(hz):.2f} to {max(hz):.2f} Hz), "
+        f"growth rate {min(growth):.2f} to {max(growth):.2f} 1/s. The recorded weight W[0] swings at "
+        f"{trace['weight_swing_hz']:.2f} Hz on average over the last 1.5 s before the divergence, {inside} that band, "
+        f"the weights reaching {trace['max_abs_weight_last_1_5_s']:.1f}.",
+        f"- The states that make it (the three largest participations at each of those times): {', '.join(names)}"
+        + (": weights among them, so the weights' own dynamics are part of the unstable mode, which the "
+           "linearisation about W = 0 (analysis/stability.py) cannot show." if weights else "."),
     ]
     return out
 
 
 def write(out: Path, root: Path = Path(".")) -> Path:
     """``out/linearisation.md`` and ``out/linearisation.json``; returns the Markdown file."""
-    report = compute(root)
+    reports = [compute_case(case, root) for case in CASES]
     out.mkdir(parents=True, exist_ok=True)
     with atomic_path(out / JSON_NAME) as tmp:
-        tmp.write_text(json.dumps(report, indent=1, default=lambda c: [c.real, c.imag]))
+        tmp.write_text(json.dumps({"cases": reports}, indent=1, default=lambda c: [c.real, c.imag]))
     with atomic_path(out / MD_NAME) as tmp:
-        tmp.write_text(markdown(report))
+        tmp.write_text(markdown(reports))
     return out / MD_NAME
 
 
@@ -146,9 +178,11 @@ def section(out: Path) -> list[str]:
     path = Path(out) / JSON_NAME
     if not path.exists():
         return []
-    report = json.loads(path.read_text())
-    return ["## Why MRAC + e-mod diverges: the loop linearised along a run", "",
-            f"The 20° step, seed 7, at the chosen gains, diverges at {report['diverged_at_s']:g} s; the loop "
-            "linearised about its state and weights (`fsmrac analyze --run FILE --at T`) at "
-            f"{len(report['times'])} times before that, the table and the method in "
-            f"[{MD_NAME}]({MD_NAME}) (`fsmrac study laws --linearisation` regenerates it):", ""] + summary(report) + [""]
+    lines = ["## Why e-mod and projection diverge: the loop linearised along a run", "",
+             "The loop linearised about a diverging run's state and weights (`fsmrac analyze --run FILE --at T`) at "
+             f"times before its divergence; the tables and the method in [{MD_NAME}]({MD_NAME}) (`fsmrac study laws "
+             "--linearisation` regenerates it).", ""]
+    for report in json.loads(path.read_text())["cases"]:
+        lines += [f"{report['label']}, {report['why']}, diverges at {report['diverged_at_s']:g} s:", ""]
+        lines += summary(report) + [""]
+    return lines
