@@ -216,3 +216,24 @@ def test_the_laws_report_holds_the_section_its_generator_writes_from_the_committ
     cases = json.loads((ROOT / "results/laws/linearisation.json").read_text())["cases"]
     assert [c["label"] for c in cases] == ["MRAC + e-mod", "MRAC + projection"]
     assert all(c["reproduced"]["bit_for_bit"] and c["status"] == "diverged" for c in cases)
+
+
+def test_a_scenario_file_with_run_and_at_adds_the_section_to_its_report(emod, tmp_path):
+    path, _ = emod
+    result = invoke("analyze", CONFIGS / "laws/mrac_emod.yaml", "--run", path, "--at", "6", "--out", tmp_path / "a",
+                    "--json")
+    assert result.exit_code == 0, result.output
+    report = json.loads(result.stdout)
+    assert "lyapunov_bounds" not in report and "adaptive_loop_linearised" in report
+    assert [t["time_s"] for t in report["run_linearisation"]["times"]] == [6.0]
+    assert report["run_linearisation"]["times"][0]["fastest_mode"]["unstable"]
+
+
+def test_a_run_without_traces_is_checked_by_its_metrics(tmp_path):
+    path, _ = _run_file(tmp_path, "laws/mrac.yaml", ["duration=0.5", "output.traces=none"])
+    report = rl.linearise_run(path, [0.25])
+    assert report["reproduced"]["bit_for_bit"] and report["times"][0]["time_s"] == 0.25
+    with h5py.File(path, "r+") as f:
+        f["metrics"].attrs["rms_error_deg"] = np.nextafter(f["metrics"].attrs["rms_error_deg"], np.inf)  # one ulp
+    with pytest.raises(rl.LinearisationError, match=r"\(metric rms_error_deg is .* in the file, .* now; code hash"):
+        rl.linearise_run(path, [0.25])
