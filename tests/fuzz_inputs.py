@@ -400,6 +400,13 @@ def command_cases() -> list[Case]:
              argv=["analyze", "{dir}/bad.yaml", "--run", "{dir}/missing.h5", "--out", "{dir}/out"]),
         Case("analyze --run not HDF5", "other", {"bad.yaml": base, "run.h5": b"not hdf5"}, field="run.h5", main="run.h5",
              argv=["analyze", "{dir}/bad.yaml", "--run", "{dir}/run.h5", "--out", "{dir}/out"]),
+        Case("analyze --run not HDF5 --at", "other", {"run.h5": b"not hdf5"}, field="--run", main="run.h5",
+             argv=["analyze", "--run", "{dir}/run.h5", "--at", "1"]),
+        Case("analyze --run a scenario --at", "other", {"bad.yaml": base}, field="--run", main="bad.yaml",
+             argv=["analyze", "--run", "{dir}/bad.yaml", "--at", "1"]),
+        Case("analyze --at without --run", "other", {}, field="--at", main="", argv=["analyze", "--at", "1"]),
+        Case("analyze --at not a time", "other", {"run.h5": b"not hdf5"}, field="--at", main="",
+             argv=["analyze", "--run", "{dir}/run.h5", "--at", "soon"]),
     ]
     for case in out:
         case.commands = ()
