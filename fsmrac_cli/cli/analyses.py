@@ -77,7 +77,7 @@ def print_linearisation(report: dict) -> None:
 
 @app.command()
 def analyze(
-    file: Annotated[Optional[Path], typer.Argument(metavar="[FILE]", help="Scenario YAML file (optional with --at: the run's own scenario is used).")] = None,
+    file: Annotated[Optional[Path], typer.Argument(metavar="FILE", help="Scenario YAML file (optional with --at: the run's own scenario is used).")] = None,
     run_file: Annotated[Optional[Path], typer.Option("--run", metavar="FILE", help="Run (.h5 of 'fsmrac run'): for the Lyapunov bounds (4.32), (4.33) of an FS-MRAC run, or the run to linearise with --at.")] = None,
     at: Annotated[Optional[List[str]], typer.Option("--at", metavar="T", help="Linearise the loop about the --run's state and weights at these times (s; repeatable or comma-separated): eigenvalues, the fastest unstable mode, the states in it.")] = None,
     set_: SetOption = None,
