@@ -176,6 +176,8 @@ def test_bad_input_messages(emod, tmp_path):
          "linearised up to 6.5622 s. Fix: choose --at of at most 6.5622."),
         (["--run", CONFIGS / "base.yaml", "--at", "1"], f"{CONFIGS / 'base.yaml'}: --run: not a readable fsmrac run file "
          "(OSError). Fix: pass a .h5 written by 'fsmrac run'."),
+        ([], "analyze: missing FILE (a scenario YAML file). Fix: fsmrac analyze configs/challenge.yaml, or linearise "
+         "a run with fsmrac analyze --run RUN.h5 --at T."),
         (["--at", "1"], "--at: needs the run to linearise. Fix: fsmrac analyze --run RUN.h5 --at T (RUN.h5 written by "
          "'fsmrac run')."),
         (["--run", path, "--at", "soon"], "--at soon: not a time in seconds. Fix: e.g. --at 2.5 (repeatable, or --at 1,2,3)."),
