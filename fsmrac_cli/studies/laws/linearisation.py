@@ -99,7 +99,7 @@ def case_markdown(report: dict) -> list[str]:
         mode = entry["fastest_mode"]
         weights = {k: v for k, v in entry["state"].items() if " W[" in k}
         biggest = max(weights, key=lambda k: abs(weights[k])) if weights else ""
-        cell = f"| {entry['time_s']:g} | {abs(weights.get(biggest, 0.0)):.3g} ({biggest.split(' ', 1)[-1].replace('|', '/')}) | " + \
+        cell = f"| {entry['time_s']:g} | {abs(weights.get(biggest, 0.0)):.3g} ({biggest.split(' ', 1)[-1].replace('|', chr(92) + '|')}) | " + \
             f"{entry['spectral_radius']:.9f} | {entry['unstable_modes']} | {mode['growth_rate_1_s']:.3g} | " + \
             f"{mode['frequency_hz']:.3g} | "
         named = ", ".join(f"{p['state']} {p['share']:.2f}" for p in mode["participation"][:4])
