@@ -295,3 +295,15 @@ def test_a_sweep_killed_after_k_of_n_batches_resumes_to_the_uninterrupted_summar
     assert sorted(p.name for p in runs.iterdir()) == sorted(p.name for p in (reference / "runs").iterdir())
     assert (_csv_without_seconds(out).replace(str(out).encode(), b"") ==
             _csv_without_seconds(reference).replace(str(reference).encode(), b""))
+
+
+def test_a_dask_cluster_writes_the_local_pool_s_records(uninterrupted, tmp_path):
+    distributed = pytest.importorskip("distributed")
+    out, local = uninterrupted
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, host="127.0.0.1", processes=True,
+                                  dashboard_address=None) as cluster:
+        remote = run_sweep(_spec(tmp_path), scheduler=cluster.scheduler_address, plots=False)
+    assert remote.ran == 12
+    assert sorted(p.name for p in (tmp_path / "runs").iterdir()) == sorted(p.name for p in (out / "runs").iterdir())
+    assert (_csv_without_seconds(tmp_path).replace(str(tmp_path).encode(), b"") ==
+            _csv_without_seconds(out).replace(str(out).encode(), b""))
