@@ -20,6 +20,7 @@ import numpy as np
 import pytest
 
 from fsmrac_cli import storage
+from fsmrac_cli.config import load_scenario
 from fsmrac_cli.running import runner
 from fsmrac_cli.signals import disturbances
 from fsmrac_cli.signals.noise import NoiseModel, Stream
@@ -184,6 +185,10 @@ def test_a_record_holds_what_a_run_file_without_traces_holds(uninterrupted, tmp_
         for name in ("status", "divergence_reason", "code_hash", "controller", "controller_label", "design",
                      "disturbance_seed", "noise_seed"):
             assert run["attrs"][name] == single["attrs"][name], name
+        config = tmp_path / f"{key}.yaml"  # the stored config loads back with fsmrac: the same run
+        config.write_text(run["attrs"]["config"])
+        again = load_scenario(config)
+        assert runner.run_identity(again)[:16] == key and again.output.dir == str(out / "runs")
 
 
 def test_a_rerun_after_losing_batches_recomputes_them_to_the_same_summary(uninterrupted, tmp_path):
