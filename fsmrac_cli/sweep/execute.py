@@ -5,10 +5,17 @@ small summary row, so memory stays flat however large the grid. A run whose
 file exists is complete (the rename is atomic) and is skipped on a rerun. A run
 that raises is recorded as ``failed`` with its message and the others go on.
 
+With ``records`` (sweeps), the runs of a task that keep no traces (``output.traces:
+none``) write one batch record instead, ``runs/batch-<hash of their keys>.h5``
+(:func:`fsmrac_cli.storage.write_record`), once the whole task is done: a kill loses
+at most the tasks in progress. Tasks are planned over every run, complete or not
+(``complete``: skipped), so a rerun recomputes a lost task with the same runs and
+writes the record the uninterrupted sweep would have written.
+
 Runs are grouped into batches: jobs whose scenarios look alike (same sections
 and kinds, same times, command and reference; they may differ in seeds and
 in any other number) go to a worker together, at most :data:`BATCH_RUNS` runs
-and :data:`BATCH_BYTES` of traces per task; the worker groups them by
+and :data:`BATCH_BYTES` in memory per task; the worker groups them by
 :func:`fsmrac_cli.running.runner.batch_key` and runs each group in lockstep
 (:func:`~fsmrac_cli.running.runner.simulate_batch`). Each run's file is
 identical to running it alone.
@@ -16,24 +23,26 @@ identical to running it alone.
 
 from __future__ import annotations
 
+import hashlib
 import math
 import os
 import time
 from concurrent.futures import as_completed
 from concurrent.futures.process import BrokenProcessPool
 from pathlib import Path
-from typing import Callable, Optional
+from typing import Callable, Collection, Optional
 
 from ..parallel import process_pool, warm_kernel
 from ..running.limits import WallTimeExceeded, wall_time_guard
+from ..running.runner import CHUNK_SAMPLES
 from ..simulation.metrics import SUMMARY_METRICS as METRICS
-from ..storage import read_summary
+from ..storage import read_record, read_summary
 from .cancel import RunCancelled, cancellation_check
 
 
 #: runs per worker task at most
 BATCH_RUNS = 32
-#: trace bytes (record + weights) a batch may hold in memory
+#: bytes a task may hold in memory for its runs (:func:`_run_bytes`)
 BATCH_BYTES = 128e6
 
 
@@ -63,41 +72,91 @@ def shape_key(data: dict) -> str:
 
 
 def _run_bytes(data: dict) -> float:
-    output = data.get("output") or {}
-    if output.get("traces", "all") == "none":
-        return 1e3
+    """What a run of a batch holds in a worker (bytes): its rows of the batch's record and weights,
+    the copy of them its result carries (13 signals + up to 32 weights), and its share of the
+    noise buffer (one chunk)."""
+    stream = 8.0 * CHUNK_SAMPLES
+    if _no_traces(data):
+        return stream + 1e3
     steps = float(data.get("duration", 50.0)) / float(data.get("plant_step", 1e-4))
-    return 8.0 * (steps / int(output.get("decimate", 10)) + 1) * 45  # 13 signals + up to 32 weights
+    return stream + 2 * 8.0 * (steps / int((data.get("output") or {}).get("decimate", 10)) + 1) * 45
 
 
-def plan_tasks(jobs: list, workers: int) -> list[list]:
-    """Jobs cut into tasks: alike jobs together, each task within BATCH_RUNS and BATCH_BYTES,
-    and enough tasks to keep every worker busy."""
+def _no_traces(data: dict) -> bool:
+    return (data.get("output") or {}).get("traces", "all") == "none"
+
+
+def plan_tasks(jobs: list, workers: int, complete: Collection[str] = ()) -> list[list]:
+    """Jobs cut into tasks: alike jobs together, each task within BATCH_RUNS and BATCH_BYTES
+    (:func:`task_sizes`); then the jobs in ``complete`` (keys) left out, and the tasks left empty."""
     groups: dict[str, list] = {}
     for job in jobs:
         groups.setdefault(shape_key(job[1]), []).append(job)
     tasks = []
     for members in groups.values():
-        by_memory = max(1, int(BATCH_BYTES // _run_bytes(members[0][1])))
-        share = math.ceil(len(members) / (2 * workers))  # two tasks per worker at least
-        size = max(1, min(BATCH_RUNS, by_memory, share))
+        cap = max(1, min(BATCH_RUNS, int(BATCH_BYTES // _run_bytes(members[0][1]))))
+        if cap > 4:
+            cap -= cap % 4  # whole groups of lanes
+        start = 0
+        for size in task_sizes(len(members), cap, workers):
+            tasks.append(members[start:start + size])
+            start += size
+    if complete:
+        tasks = [kept for kept in ([job for job in task if job[0] not in complete] for task in tasks) if kept]
+    return tasks
+
+
+def task_sizes(n: int, cap: int, workers: int) -> list[int]:
+    """Sizes of the tasks of ``n`` alike runs: full tasks of ``cap`` in rounds of one per worker,
+    then the rest split evenly over one more round, so every worker ends at about the same time
+    and the largest task, hence a worker's peak memory, is ``cap`` whatever ``n`` is (a 100-run
+    sweep's tasks are no smaller than a 1000-run one's). Fewer runs than one full round: two
+    tasks per worker at least, of a multiple of 4 runs where they hold more than 4."""
+    full = n // (cap * workers)
+    if not full:
+        size = max(1, math.ceil(n / (2 * workers)))
         if size > 4:
             size -= size % 4  # whole groups of lanes
-        tasks += [members[i:i + size] for i in range(0, len(members), size)]
-    return tasks
+        return [min(size, n - start) for start in range(0, n, size)]
+    rest = n - full * cap * workers
+    parts = min(rest, workers)
+    return [cap] * (full * workers) + [rest // parts + (i < rest % parts) for i in range(parts)]
+
+
+class Task(list):
+    """A worker task: a list of ``(key, scenario dict, path)`` jobs; ``record``, if set, is the
+    batch record its runs write together instead of a file each."""
+
+    record: Optional[Path] = None
+
+
+def with_records(tasks: list[list]) -> list[list]:
+    """Tasks whose runs keep no traces (``output.traces: none``) as :class:`Task` with their record
+    (``runs/batch-<hash of the keys>.h5``, beside the run files); the others unchanged."""
+    out = []
+    for jobs in tasks:
+        if all(_no_traces(data) for _, data, _ in jobs):
+            task = Task(jobs)
+            digest = hashlib.sha256("\n".join(key for key, _, _ in jobs).encode()).hexdigest()[:16]
+            task.record = Path(jobs[0][2]).parent / f"batch-{digest}.h5"
+            jobs = task
+        out.append(jobs)
+    return out
 
 
 def run_task(task: list, source: str, on_done: Optional[Callable[[str, dict], None]] = None) -> dict[str, dict]:
     """Worker task: validate, simulate (in batches where the structure allows), write every
-    file; never raises (but ``on_done``, called as each file is written, may). Returns ``{key: row}``."""
+    file, or the task's batch record (:class:`Task`); never raises (but ``on_done``, called
+    as each file is written, may). Returns ``{key: row}``."""
     from ..config import scenario_from_dict
     from ..running import runner
-    from ..storage import write_result
 
     started = time.perf_counter()
     rows: dict[str, dict] = {}
     ready = []
+    record = getattr(task, "record", None)
     for key, data, path in task:
+        path = str(record) if record is not None else path
         try:
             scenario = scenario_from_dict(data, source)
             ready.append((key, path, runner.run_data(runner.prepare(scenario))))
@@ -107,6 +166,7 @@ def run_task(task: list, source: str, on_done: Optional[Callable[[str, dict], No
     for item in ready:
         groups.setdefault(runner.batch_key(item[2]), []).append(item)
     cancelled = cancellation_check()  # a Dask task whose client is gone stops (sweep/cancel.py)
+    done = []  # (key, result, seconds) for the record
     for members in groups.values():
         begun = time.perf_counter()
         limit = members[0][2].prepared.scenario.limits.seconds
@@ -129,18 +189,44 @@ def run_task(task: list, source: str, on_done: Optional[Callable[[str, dict], No
         for (key, path, _), result in zip(members, results):
             if isinstance(result, Exception):
                 rows[key] = _failed(f"{type(result).__name__}: {result}"[:500], path)
+            elif record is not None:
+                done.append((key, result, seconds))
                 continue
-            try:
-                write_result(result, Path(path), attrs={"seconds": seconds})
-                rows[key] = summary_row(result.status, result.diverged_at, result.metrics, seconds, path)
-            except Exception as exc:
-                rows[key] = _failed(f"{type(exc).__name__}: {exc}"[:500], path)
+            else:
+                rows[key] = _write_run(result, path, seconds)
             if on_done:
+                on_done(key, rows[key])
+    if done:
+        rows.update(_write_record(done, record))
+        if on_done:
+            for key, _, _ in done:
                 on_done(key, rows[key])
     if not ready:
         for row in rows.values():
             row["seconds"] = (time.perf_counter() - started) / max(1, len(task))
     return rows
+
+
+def _write_run(result, path: str, seconds: float) -> dict:
+    from ..storage import write_result
+
+    try:
+        write_result(result, Path(path), attrs={"seconds": seconds})
+        return summary_row(result.status, result.diverged_at, result.metrics, seconds, path)
+    except Exception as exc:
+        return _failed(f"{type(exc).__name__}: {exc}"[:500], path)
+
+
+def _write_record(done: list, record: Path) -> dict[str, dict]:
+    """One record for ``done`` (``(key, result, seconds)``); every run fails if it cannot be written."""
+    from ..storage import write_record
+
+    try:
+        write_record(done, record)
+    except Exception as exc:
+        return {key: _failed(f"{type(exc).__name__}: {exc}"[:500], str(record)) for key, _, _ in done}
+    return {key: summary_row(result.status, result.diverged_at, result.metrics, seconds, str(record))
+            for key, result, seconds in done}
 
 
 def summary_row(status: str, diverged_at: Optional[float], metrics: dict, seconds: float, file: str,
@@ -163,9 +249,27 @@ def read_row(path: Path) -> Optional[dict]:
         return None
 
 
+def read_records(directory: Path) -> dict[str, dict]:
+    """``{key: row}`` of every run in the batch records of ``directory`` (in name order, the
+    first record of a key wins); a record that cannot be read counts as absent."""
+    rows: dict[str, dict] = {}
+    for path in sorted(Path(directory).glob("batch-*.h5")):
+        try:
+            runs = read_record(path)
+        except (OSError, KeyError, ValueError):
+            continue
+        for run in runs:
+            attrs, diverged = run["attrs"], float(run["attrs"]["diverged_at"])
+            rows.setdefault(run["key"], summary_row(
+                str(attrs["status"]), None if math.isnan(diverged) else diverged,
+                {m: float(v) for m, v in run["metrics"].items()}, float(attrs["seconds"]), str(path)))
+    return rows
+
+
 def execute(jobs: list[tuple[str, dict, str]], source: str, workers: Optional[int] = None,
-            scheduler: Optional[str] = None, on_row: Optional[Callable[[str, dict], None]] = None) -> dict[str, dict]:
-    """Run ``(key, scenario dict, output path)`` jobs; returns ``{key: row}``.
+            scheduler: Optional[str] = None, on_row: Optional[Callable[[str, dict], None]] = None,
+            records: bool = False, complete: Collection[str] = ()) -> dict[str, dict]:
+    """Run ``(key, scenario dict, output path)`` jobs; returns ``{key: row}`` of those run.
 
     Parameters
     ----------
@@ -175,16 +279,21 @@ def execute(jobs: list[tuple[str, dict, str]], source: str, workers: Optional[in
         ``tcp://HOST:PORT`` of a Dask distributed scheduler.
     on_row
         Called as each run finishes (progress).
+    records
+        Runs without traces write one batch record per task (module docstring).
+    complete
+        Keys of jobs already done: planned with the others, not run.
     """
     rows: dict[str, dict] = {}
-    if not jobs:
+    if all(job[0] in complete for job in jobs):
         if scheduler is not None and not isinstance(scheduler, str):
             scheduler.close()
         return rows
     if scheduler:
-        return _execute_dask(jobs, source, scheduler, on_row)
+        return _execute_dask(jobs, source, scheduler, on_row, records, complete)
     workers = max(1, workers or os.cpu_count() or 1)
-    tasks = plan_tasks(jobs, workers)
+    tasks = plan_tasks(jobs, workers, complete)
+    tasks = with_records(tasks) if records else tasks
     warm_kernel([task[0][1] for task in tasks[:4]])  # fills the on-disk cache once, before fanning out
     if workers == 1:
         def done(key, row):
@@ -205,7 +314,8 @@ def execute(jobs: list[tuple[str, dict, str]], source: str, workers: Optional[in
             try:
                 done = future.result()
             except BrokenProcessPool as exc:
-                done = {key: _failed(f"worker process died ({exc})", path) for key, _, path in task}
+                done = {key: _failed(f"worker process died ({exc})", str(getattr(task, "record", None) or path))
+                        for key, _, path in task}
             for key, row in done.items():
                 rows[key] = row
                 if on_row:
@@ -241,13 +351,14 @@ def connect(scheduler: str, timeout: str = "10s"):
         ) from None
 
 
-def _execute_dask(jobs, source, scheduler, on_row) -> dict[str, dict]:
+def _execute_dask(jobs, source, scheduler, on_row, records, complete) -> dict[str, dict]:
     from distributed import as_completed as dask_completed
 
     rows: dict[str, dict] = {}
     client = connect(scheduler) if isinstance(scheduler, str) else scheduler
     with client:
-        tasks = plan_tasks(jobs, max(1, len(client.scheduler_info().get("workers", {})) or 1))
+        tasks = plan_tasks(jobs, max(1, len(client.scheduler_info().get("workers", {})) or 1), complete)
+        tasks = with_records(tasks) if records else tasks
         client.run(warm_kernel, [task[0][1] for task in tasks[:4]])
         futures = client.map(run_task, tasks, [source] * len(tasks),
                              key=[f"fsmrac-{task[0][0]}-{len(task)}" for task in tasks], pure=False)
