@@ -6,7 +6,7 @@ block of the closed loop (:mod:`fsmrac_cli.simulation.blocks`)."""
 from .base import CONTROLLERS, ControllerLaw, DesignContext
 from . import mfc, adaptive, mrac, fsmrac  # noqa: F401  (register the components)
 from . import extra_bases, e_modification, projection, dead_zone, concurrent_learning, l1  # noqa: F401
-from . import optimal_modification, composite, neural  # noqa: F401
+from . import optimal_modification, composite, neural, gp  # noqa: F401
 from .bases import BASES
 from .updates import UPDATES
 

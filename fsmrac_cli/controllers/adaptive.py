@@ -194,6 +194,10 @@ def build_adaptive(config: AdaptiveConfig, context: DesignContext, kind: str = "
     if bind is not None:  # rules that need the error dynamics (optimal control modification, composite)
         bind(design.A, p, pb)
     parts = [BASES.get(part.kind).build(part) for part in config.basis]
+    for part in parts:   # parts that need the sample time (the GP's data window)
+        bind_time = getattr(part, "bind_sample_time", None)
+        if bind_time is not None:
+            bind_time(context.sample_time)
     kr = reference.Kr[0]
     report = matrix_report(
         Kr=reference.Kr, Ar=reference.Ar, Br=reference.Br, P=p, PB=pb,

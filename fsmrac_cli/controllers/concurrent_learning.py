@@ -69,6 +69,22 @@ def stack_sigma_min(stack, size, nb, replace, candidate):
 '''
 
 
+def window_estimate(u_sum: str) -> str:
+    """Source text of the window estimate of ``Delta / L`` above,
+    ``(p_k - p_k-m) / (m dt L) - (sum of u) / m``, given the text of the sum of ``u`` over the
+    window (also the GP's data target, :mod:`.gp`)."""
+    return "({p_m} - {p_start}) * {inv_mdtl} - " + u_sum + " * {inv_m}"
+
+
+def window_samples(window: float, sample_time: float, where: str) -> int:
+    """``m = window / sample_time`` samples, or the message naming ``where`` if it is no positive multiple."""
+    m = window / sample_time
+    if abs(m - round(m)) > 1e-9 * m or round(m) < 1:
+        raise ValueError(f"{where}: must be a positive multiple of sample_time ({sample_time:g} s), "
+                         f"got {window:g} s; fix: use e.g. {max(1, round(m)) * sample_time:g}")
+    return int(round(m))
+
+
 class ConcurrentLearningConfig(ComponentConfig):
     """``update: {kind: concurrent_learning, gamma_cl: 1, max_size: 30, threshold: 0.081, window: 0.05,
     control_effectiveness: 1}``."""
@@ -98,11 +114,7 @@ class ConcurrentLearning(Block):
         self.config = config
         self.a, self.c = leakage_coefficients(gamma, 0.0, "sigma", sample_time)
         self.sample_time = sample_time
-        m = config.window / sample_time
-        if abs(m - round(m)) > 1e-9 * m or round(m) < 1:
-            raise ValueError(f"update.window: must be a positive multiple of sample_time ({sample_time:g} s), "
-                             f"got {config.window:g} s; fix: use e.g. {max(1, round(m)) * sample_time:g}")
-        self.m = int(round(m))
+        self.m = window_samples(config.window, sample_time, "update.window")
         self.report = {"window_samples": self.m, "history_stack_max_size": config.max_size}
 
     def helpers(self) -> str:
@@ -176,7 +188,7 @@ class ConcurrentLearning(Block):
             "                {bsum}[i] = ({bsum}[i] + {he} * {beta}[i]) * {bm}\n"
             "                {nb2} += {bsum}[i] * {bsum}[i]\n"
             "                {dd} += ({bsum}[i] - {last}[i]) * ({bsum}[i] - {last}[i])\n"
-            "            {dhat} = ({p_m} - {p_start}) * {inv_mdtl} - ({usum} + {ue} * {ail}) * {inv_m}\n"
+            "            {dhat} = " + window_estimate("({usum} + {ue} * {ail})") + "\n"
             "            if {nb2} > 0.0 and ({size} == 0.0 or {dd} >= {thr2} * {nb2}):\n"
             "                for i in range({nb}):\n"
             "                    {last}[i] = {bsum}[i]\n"

@@ -15,7 +15,7 @@ from pydantic import ConfigDict
 
 from ..schema import ComponentConfig
 from .bases import BASES, BasisPart
-from .rbf import RbfBasisConfig
+from .rbf import RbfBasisConfig, gaussian_text
 
 
 class BiasConfig(ComponentConfig):
@@ -72,7 +72,7 @@ class RbfBasis(BasisPart):
             "for q in range({nc}):",
             "    {d_phi} = {phi_m} - {c_phi}[q]",
             "    {d_p} = {p_m} - {c_p}[q]",
-            "    {b} = math.exp(-0.5 * ({d_phi} * {d_phi} * {iw_phi} + {d_p} * {d_p} * {iw_p}))",
+            "    {b} = " + gaussian_text("{d_phi}", "{d_p}", "{iw_phi}", "{iw_p}"),
             f"    {{beta}}[{{off}} + {first} + q] = {{b}}",
             f"    {{uad}} += {{W}}[{{off}} + {first} + q] * {{b}}",
         ]

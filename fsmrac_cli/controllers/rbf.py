@@ -100,6 +100,13 @@ def rbf_centres(grid: Optional[RbfGrid], centres=None) -> np.ndarray:
     return np.column_stack([mesh_phi.ravel(), mesh_p.ravel()])
 
 
+def gaussian_text(d_phi: str, d_p: str, iw_phi: str, iw_p: str) -> str:
+    """Source text of the Gaussian above, ``exp(-(d_phi^2 / w_phi^2 + d_p^2 / w_p^2) / 2)``, from the
+    texts of the offsets and inverse squared widths: the compiled rbf basis and the GP kernel
+    (:mod:`.gp`) render this one expression."""
+    return f"math.exp(-0.5 * ({d_phi} * {d_phi} * {iw_phi} + {d_p} * {d_p} * {iw_p}))"
+
+
 def rbf_features(roll_angle, roll_rate, centres: np.ndarray, widths: tuple[float, float], bias: bool) -> np.ndarray:
     """The basis at points: ``(..., n [+1])`` for arrays ``roll_angle`` (rad), ``roll_rate`` (rad/s)."""
     phi = np.asarray(roll_angle, dtype=float)[..., None]
