@@ -96,9 +96,10 @@ def gp_mean(bv, alpha, n, x0, x1, iw0, iw1):
 
 
 @njit(cache=True)
-def gp_update(bv, alpha, c, q, stamp, kv, cv, ev, sv, n, budget, x0, x1, y, iw0, iw1, noise, tol, oldest, now):
+def gp_update(bv, alpha, c, q, kk, stamp, kv, cv, ev, sv, n, budget, x0, x1, y, iw0, iw1, noise, tol, oldest,
+              exact, now):
     """One data point (x, y) into the sparse online GP (Csato & Opper 2002; gp.py's docstring).
-    C and Q are (budget + 1)^2 row-major; returns (n, gamma, s2)."""
+    C, Q and K are (budget + 1)^2 row-major; returns (n, gamma, s2)."""
     cap = budget + 1
     m = 0.0
     for i in range(n):
@@ -141,12 +142,26 @@ def gp_update(bv, alpha, c, q, stamp, kv, cv, ev, sv, n, budget, x0, x1, y, iw0,
         for j in range(n + 1):
             c[i * cap + j] += f * sv[j]
     for i in range(n):
-        f = ev[i] / gam
-        for j in range(n):
-            q[i * cap + j] += f * ev[j]
-        q[i * cap + n] = -f
-        q[n * cap + i] = -f
-    q[n * cap + n] = 1.0 / gam
+        kk[i * cap + n] = kv[i]
+        kk[n * cap + i] = kv[i]
+    kk[n * cap + n] = 1.0
+    if exact:   # Q = K^-1 anew, as onlineGP.m does (O(p^3))
+        g = np.empty((n + 1, n + 1))
+        for i in range(n + 1):
+            for j in range(n + 1):
+                g[i, j] = kk[i * cap + j]
+        g = np.linalg.inv(g)
+        for i in range(n + 1):
+            for j in range(n + 1):
+                q[i * cap + j] = g[i, j]
+    else:       # the rank-one form (O(p^2))
+        for i in range(n):
+            f = ev[i] / gam
+            for j in range(n):
+                q[i * cap + j] += f * ev[j]
+            q[i * cap + n] = -f
+            q[n * cap + i] = -f
+        q[n * cap + n] = 1.0 / gam
     bv[2 * n] = x0
     bv[2 * n + 1] = x1
     stamp[n] = now
@@ -163,7 +178,7 @@ def gp_update(bv, alpha, c, q, stamp, kv, cv, ev, sv, n, budget, x0, x1, y, iw0,
             out = i
     last = n - 1
     if out != last:   # swap the leaving point into the last slot (a permutation: the GP is unchanged)
-        for mat in (c, q):
+        for mat in (c, q, kk):
             for i in range(n):
                 t = mat[i * cap + out]
                 mat[i * cap + out] = mat[i * cap + last]
@@ -206,6 +221,9 @@ class GpConfig(ComponentConfig):
                                                  "dictionary (0 <= tolerance < 1)")
     delete: Literal["score", "oldest"] = Field(
         "score", description="a full dictionary drops the least |alpha_j| / Q_jj (score) or the oldest point")
+    inverse: Literal["exact", "rank_one"] = Field(
+        "exact", description="Q = K^-1 inverted anew when a point enters (onlineGP.m, O(p^3)) or by the rank-one "
+                             "form (O(p^2), loses accuracy when K is ill-conditioned)")
     window: Optional[float] = Field(None, gt=0, description="s, one data point per window (a multiple of "
                                                             "sample_time; absent: every sample)")
     control_effectiveness: float = Field(1.0, gt=0, description="L, (rad/s^2)/rad, the designer's estimate")
@@ -253,10 +271,10 @@ class GpBasis(BasisPart):
 
     def bind_sample_time(self, sample_time: float) -> None:
         self.sample_time = sample_time
-        self.m = 1 if self.config.window is None else window_samples(self.config.window, sample_time, "window")
+        self.m = 1 if self.config.window is None else window_samples(self.config.window, sample_time, "controller.basis: gp window")
 
     def structure(self):
-        return (self.config.delete,)
+        return (self.config.delete, self.config.inverse)
 
     def shared_ints(self):
         return {"budget": self.config.budget, "m": self.m}
@@ -274,7 +292,7 @@ class GpBasis(BasisPart):
 
     def vector_states(self):
         cap = self.cap
-        return {"bv": np.zeros(2 * cap), "alpha": np.zeros(cap), "cm": np.zeros(cap * cap), "qm": np.zeros(cap * cap),
+        return {"bv": np.zeros(2 * cap), "alpha": np.zeros(cap), "cm": np.zeros(cap * cap), "qm": np.zeros(cap * cap), "km": np.zeros(cap * cap),
                 "stamp": np.zeros(cap), "kv": np.zeros(cap), "cv": np.zeros(cap), "ev": np.zeros(cap),
                 "sv": np.zeros(cap)}
 
@@ -283,9 +301,9 @@ class GpBasis(BasisPart):
 
     def code(self):
         update = (
-            "{nn}, {gg}, {vv} = gp_update({bv}, {alpha}, {cm}, {qm}, {stamp}, {kv}, {cv}, {ev}, {sv}, int({n}), "
+            "{nn}, {gg}, {vv} = gp_update({bv}, {alpha}, {cm}, {qm}, {km}, {stamp}, {kv}, {cv}, {ev}, {sv}, int({n}), "
             "{budget}, {xs0} * {inv_m}, {xs1} * {inv_m}, {ym}, {iw0}, {iw1}, {noise}, {tol}, "
-            + ("True" if self.config.delete == "oldest" else "False") + ", {stamp_k})\n"
+            + str(self.config.delete == "oldest") + ", " + str(self.config.inverse == "exact") + ", {stamp_k})\n"
         )
         return {"sample": (
             "if {started} != 0.0:\n"
