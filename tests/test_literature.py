@@ -32,7 +32,7 @@ LITERATURE = sorted((CONFIGS / "literature").glob("*.yaml"))
 def test_there_are_the_published_set_ups():
     assert [p.stem for p in LITERATURE] == ["composite_mrac_2018", "concurrent_learning_2011",
                                             "concurrent_learning_acc_2011", "concurrent_learning_acc_2011_cyclic",
-                                            "concurrent_learning_acc_2011_static", "gp_mrac_rbf_2015"]
+                                            "concurrent_learning_acc_2011_static", "gp_mrac_2015", "gp_mrac_rbf_2015"]
 
 
 @pytest.mark.parametrize("path", LITERATURE, ids=[p.stem for p in LITERATURE])
@@ -175,6 +175,18 @@ def test_gp_mrac_2015_rbf_case_numbers_stated_in_the_file():
     assert result.status == "ok"
     assert result.metrics["rms_error_deg"] == pytest.approx(9.601, abs=0.002)
     assert np.linalg.norm(result.weights[-1]) == pytest.approx(7.122, abs=0.002)
+
+
+def test_gp_mrac_2015_numbers_stated_in_the_file():
+    """GP-MRAC in the RBF case's set-up: RMS 4.20 deg against RBF-MRAC's 9.60 (the paper's claim:
+    GP-MRAC tracks better), the dictionary full and never over its budget."""
+    result = simulate(load_scenario(LITERATURE_DIR / "gp_mrac_2015.yaml", ["output.plots=false"]))
+    assert result.status == "ok"
+    assert result.metrics["rms_error_deg"] == pytest.approx(4.199, abs=0.002)
+    assert result.metrics["max_error_deg"] == pytest.approx(9.872, abs=0.002)
+    assert result.metrics["rms_estimation_error"] == pytest.approx(0.469, abs=0.002)
+    size = np.asarray(result.signals["gp_size"])
+    assert size.max() == 100 and size[-1] == 100
 
 
 def test_yaml_key_on_is_a_string(tmp_path):

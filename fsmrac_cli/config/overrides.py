@@ -109,6 +109,15 @@ def _drop_alternatives(section: dict, field: str, keys) -> None:
                     section.pop(other, None)
 
 
+def _list_index(items: list, part: str, where: list, text: str, source: Path) -> int:
+    """``part`` as an index of ``items`` (the list at ``where``), or the message naming the range."""
+    if not part.isdigit() or int(part) >= len(items):
+        name = ".".join(where)
+        raise ConfigError(f"{source}: --set {short(text)[1:-1]}: {name} has {len(items)} entries, no entry {part}. "
+                          f"Fix: an index from 0 to {len(items) - 1}, e.g. {name}.0")
+    return int(part)
+
+
 def apply_pairs(data: dict, pairs: list, source: Path) -> dict:
     """Apply ``(key path, value, label)`` triples; a dict value for a section merges
     into it unless its ``kind`` differs (then it replaces the section), and a key of a group of
@@ -122,9 +131,15 @@ def apply_pairs(data: dict, pairs: list, source: Path) -> dict:
             continue
         node = data
         for i, part in enumerate(path[:-1]):
-            child = node.get(part)
-            if child is None:
-                child = node[part] = {}
+            if isinstance(node, list):   # an entry of a list of sections, e.g. controller.basis.0.width
+                child = node[_list_index(node, part, path[:i], text, source)]
+            else:
+                child = node.get(part)
+                if child is None:
+                    child = node[part] = {}
+            if isinstance(child, list) and path[i + 1].isdigit():
+                node = child
+                continue
             if not isinstance(child, dict):
                 where = ".".join(path[: i + 1])
                 raise ConfigError(
@@ -133,6 +148,9 @@ def apply_pairs(data: dict, pairs: list, source: Path) -> dict:
                 )
             node = child
         leaf = path[-1]
+        if isinstance(node, list):
+            node[_list_index(node, leaf, path[:-1], text, source)] = copy.deepcopy(value)
+            continue
         if len(path) == 2 and path[0] in COMPONENTS and node is data.get(path[0]):
             _drop_alternatives(node, path[0], [leaf])
         old = node.get(leaf)

@@ -8,7 +8,8 @@ processes", IEEE TNNLS 26(3), 2015, algorithms 1 and 2; the sparse online GP of 
 
 over the measured ``x = (phi_m, p_m)`` (rad, rad/s; the rbf basis's Gaussian, bandwidth ``mu`` its
 standard deviation, one number or ``[mu_phi, mu_p]``), ``BV`` the dictionary of at most ``p_max``
-points, ``alpha`` (rad) and ``C`` (1/rad^2 ... the posterior's natural parameters) and ``Q = K^-1``
+points, ``alpha`` (rad) and ``C`` (the posterior's natural parameters; the prior variance
+``k(x, x) = 1`` rad^2, the kernel's amplitude fixed at 1 as in ``onlineGP.m``) and ``Q = K^-1``
 (``K`` the dictionary's Gram matrix) its state.
 
 **Data.** A point ``(x, y)`` enters once per window of ``m`` samples (``window``; one sample by
@@ -25,7 +26,8 @@ an Euler plant, an ideal actuator and a one-sample window, ``y = Delta(x_k-1) / 
 exactly: the paper's ``y = x2_dot - nu`` (algorithm 1) with the derivative known. (The paper's
 script trains on the true ``Delta`` at the measured state, which no controller knows.)
 
-**Update** (Csató & Opper 2002 eqs. (9)-(11), (16), (23); the paper's (25)-(30)), ``k = k(BV, x)``,
+**Update** (Csató & Opper 2002 eqs. (9)-(11), (16), (23), (25); numbered after ``onlineGP.m``'s
+comments, the paper's own equation numbers were not at hand), ``k = k(BV, x)``,
 ``k(x, x) = 1``, ``omega_n^2`` the ``noise_variance`` (rad^2)::
 
     m = alpha' k,   s2 = 1 + k' C k,   q = (y - m) / (omega_n^2 + s2),   r = -1 / (omega_n^2 + s2)
@@ -34,8 +36,13 @@ script trains on the true ``Delta`` at the measured state, which no controller k
     gamma >= tol:  s = [C k; 1],  alpha = [alpha; 0] + q s,  C = [C 0; 0 0] + r s s',
                    Q = [Q + e e'/gamma, -e/gamma; -e'/gamma, 1/gamma],  BV = [BV, x]
 
-and when the dictionary then holds ``p_max + 1`` points, point ``j`` leaves (Csató & Opper eq.
-(25), ``a = alpha_j``, ``c = C_jj``, ``q = Q_jj``, ``Q*``/``C*`` column ``j`` without ``j``)::
+with ``Q`` inverted anew from the dictionary's Gram matrix when a point enters (``inverse:
+exact``, as ``onlineGP.m`` does: ``Q = inv(K)``) or updated by the rank-one form above
+(``inverse: rank_one``, Csató & Opper's; cheaper, but its rounding grows with the condition
+of ``K``: on ``configs/literature/gp_mrac_2015.yaml`` without noise ``K`` reaches a condition
+number of 1e10 in the first second and the rank-one ``Q`` lost all accuracy there). When the
+dictionary then holds ``p_max + 1`` points, point ``j`` leaves (Csató & Opper eq. (25),
+``a = alpha_j``, ``c = C_jj``, ``q = Q_jj``, ``Q*``/``C*`` column ``j`` without ``j``)::
 
     alpha -= (a / q) Q*,   C += (c / q^2) Q* Q*' - (Q* C*' + C* Q*') / q,   Q -= Q* Q*' / q
 
@@ -44,15 +51,17 @@ KL-based rule as ``onlineGP.m`` scores it; the new point competes too) or the ol
 (``delete: oldest``, the paper's OP rule). ``tol = 0`` and ``p_max`` at least the number of
 data points give the full GP regression, ``nu_gp(BV) = K (K + omega_n^2 I)^-1 y`` (tested).
 Differs from ``onlineGP.m``: the noise variance is counted once (the code adds it to ``s2``
-*and* to the denominator of ``q`` and ``r``, i.e. uses ``2 omega_n^2``), ``Q`` is updated by the
-rank-one form above (the code inverts ``K`` anew: ``O(p^3)``), and the GP starts empty (the code
-seeds it with the true ``Delta`` at ``x0``).
+*and* to the denominator of ``q`` and ``r``, i.e. uses ``2 omega_n^2``), and the GP starts
+empty (the code seeds it with the true ``Delta`` at ``x0``).
 
-**Cost per data point** (``p`` the dictionary size, at most ``p_max``): ``p`` kernel
-evaluations and about ``6 p^2`` flops when only ``alpha`` and ``C`` change (``C k``, ``Q k``, the
-rank-one ``C``); about ``15 p^2`` when a point enters and one leaves (plus ``Q`` by rank one,
-the deletion's ``C`` and ``Q``): 60 000 and 150 000 flops at ``p_max = 100``. The prediction at
-every sample: ``p`` kernel evaluations and ``2 p`` flops. Memory: ``2 (p_max + 1)^2`` numbers.
+**Cost per data point** (``p`` the dictionary size, at most ``p_max``; flops counted from the
+loops of :data:`HELPER`): ``p`` kernel evaluations (one ``exp`` each) and ``4 p^2`` for ``C k``
+and ``Q k``; then ``2 p^2`` more when only ``alpha`` and ``C`` change (**6 p^2 in all: 60 000
+flops at p_max = 100**); when a point enters, ``2 p^2`` for ``C`` and ``2 p^2`` for a rank-one
+``Q`` or about ``2 p^3`` for ``inverse: exact`` (LU and inverse: 2 million at p = 100); when one
+then leaves, ``11 p^2``: so a point in and one out costs ``19 p^2`` (190 000 flops at 100) by
+rank one, ``17 p^2 + 2 p^3`` (2.2 million) exact. The prediction at every sample: ``p``
+kernel evaluations and ``2 p`` flops. Memory: ``3 (p_max + 1)^2`` numbers per run.
 
 **Why a basis part.** The GP replaces the adaptive law's ``W' beta``, not its update rule: as a
 part of ``basis:`` it adds its posterior mean to ``uad`` and keeps everything the adaptive law
@@ -60,7 +69,8 @@ composes around ``uad`` (nominal law, hedging, the closed-loop reference, limits
 divergence check). It fills no ``beta`` entries; beside other parts (``basis: [bias, {kind:
 gp}]``) their weights follow ``gamma`` and ``update:`` as usual, and the GP learns the rest.
 Alone, the law's ``W`` is empty and ``gamma`` / ``update:`` do nothing. It is nonlinear in the
-state and its dictionary, so no linearisation is offered (``analyze`` says so, as for the network).
+state and its dictionary, so no linearisation is offered (``analyze`` reports the nominal loop only, as
+for the network; ``margins`` measures by simulation as for every law).
 Records ``gp_size`` (dictionary size), ``gp_novelty`` (``gamma`` of the last point),
 ``gp_variance`` (``s2`` at the last point, before its update), ``gp_adaptive_input`` and
 ``gp_alpha_norm``; ``|alpha|`` is checked against ``simulation.max_weight_norm``.

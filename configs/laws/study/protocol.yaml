@@ -102,3 +102,9 @@ laws:                      # label, and the tuning grid: key -> values (index: o
     why: "the same law adapting and commanding at 1 ms: the estimate no longer differentiates the noise at 10 kHz"
     grid:
       - {key: controller.bandwidth, values: [1.0, 2.0, 5.0, 10.0, 20.0, 50.0, 100.0]}
+  gp:
+    label: GP-MRAC (budget 30)
+    why: "the noise variance sets how far one point moves the posterior (its learning rate); the bandwidth, the reach of a point (Grande et al. 2013 swept μ)"
+    grid:
+      - {key: controller.basis.0.noise_variance, values: [0.01, 0.03, 0.1, 0.3, 1.0]}
+      - {key: controller.basis.0.bandwidth, values: [0.02, 0.05, 0.1]}
