@@ -210,3 +210,41 @@ def test_bad_gp_input_in_a_file_names_the_file_and_the_cli_exits_2(tmp_path):
     assert result.exit_code == 2
     assert f"{path}: basis[0].tolerance: must be in [0, 1)" in result.output
     assert not out.exists()
+
+
+def test_a_basis_entry_field_is_set_by_its_index_and_a_bad_index_is_named():
+    """``--set controller.basis.0.noise_variance=...`` (what the laws study's GP grid sets)."""
+    from fsmrac_cli.config import load_scenario
+    from conftest import CONFIGS
+
+    path = CONFIGS / "laws" / "gp.yaml"
+    scenario = load_scenario(path, ["controller.basis.0.noise_variance=0.3", "controller.basis.0.bandwidth=[0.1, 0.2]"])
+    part = scenario.controller.basis[0]
+    assert (part.kind, part.noise_variance, part.bandwidth, part.budget) == ("gp", 0.3, (0.1, 0.2), 30)
+    with pytest.raises(ConfigError, match=r"--set controller\.basis\.1\.budget=3: controller\.basis has 1 entries, "
+                                          r"no entry 1\. Fix: an index from 0 to 0, e\.g\. controller\.basis\.0$"):
+        load_scenario(path, ["controller.basis.1.budget=3"])
+    with pytest.raises(ConfigError, match=r"controller\.basis\.0\.tolerance: must be in \[0, 1\)|"
+                                          r"basis\[0\]\.tolerance: must be in \[0, 1\)"):
+        load_scenario(path, ["controller.basis.0.tolerance=2"])
+
+
+def test_alone_chunked_and_batched_runs_are_bit_identical(monkeypatch):
+    """The dictionary, alpha, C, Q and the window sums carry across chunks and lanes of a batch."""
+    from fsmrac_cli.running import runner
+    from fsmrac_cli.running import prepare, simulate_batch
+
+    def scenario(noise_variance):
+        part = {"kind": "gp", "budget": 12, "bandwidth": [0.002, 0.01], "noise_variance": noise_variance,
+                "tolerance": 0.05, "window": 0.002}
+        return make(duration=1.0, plant_step=1e-3, sample_time=1e-3, output={"decimate": 1, "plots": False},
+                    noise={"kind": "none"}, controller={"kind": "adaptive", "gamma": 0.0, "basis": [part]})
+
+    alone = [simulate(scenario(v)) for v in (0.01, 0.1)]
+    batch = simulate_batch([prepare(scenario(v)) for v in (0.01, 0.1)])
+    monkeypatch.setattr(runner, "CHUNK_SAMPLES", 77)
+    chunked = simulate(scenario(0.01))
+    assert np.max(np.abs(alone[0].signals["gp_adaptive_input"] - alone[1].signals["gp_adaptive_input"])) > 1e-6
+    for a, b in [(alone[0], batch[0]), (alone[1], batch[1]), (alone[0], chunked)]:
+        for name in a.signals:
+            np.testing.assert_array_equal(a.signals[name], b.signals[name], err_msg=name)

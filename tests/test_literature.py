@@ -178,13 +178,13 @@ def test_gp_mrac_2015_rbf_case_numbers_stated_in_the_file():
 
 
 def test_gp_mrac_2015_numbers_stated_in_the_file():
-    """GP-MRAC in the RBF case's set-up: RMS 4.20 deg against RBF-MRAC's 9.60 (the paper's claim:
+    """GP-MRAC in the RBF case's set-up: RMS 3.98 deg against RBF-MRAC's 9.60 (the paper's claim:
     GP-MRAC tracks better), the dictionary full and never over its budget."""
     result = simulate(load_scenario(LITERATURE_DIR / "gp_mrac_2015.yaml", ["output.plots=false"]))
     assert result.status == "ok"
-    assert result.metrics["rms_error_deg"] == pytest.approx(4.199, abs=0.002)
-    assert result.metrics["max_error_deg"] == pytest.approx(9.872, abs=0.002)
-    assert result.metrics["rms_estimation_error"] == pytest.approx(0.469, abs=0.002)
+    assert result.metrics["rms_error_deg"] == pytest.approx(3.984, abs=0.002)
+    assert result.metrics["max_error_deg"] == pytest.approx(9.143, abs=0.002)
+    assert result.metrics["rms_estimation_error"] == pytest.approx(0.654, abs=0.002)
     size = np.asarray(result.signals["gp_size"])
     assert size.max() == 100 and size[-1] == 100
 

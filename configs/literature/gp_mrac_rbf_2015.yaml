@@ -14,7 +14,7 @@
 #   angle (the source measures both with noise);
 # - the control is the pseudo-control of p' = u + Delta, so no 90 deg aileron bound;
 # - this file runs the paper's RBF-MRAC comparison case; GP-MRAC itself (the paper's subject) is
-#   gp_mrac_2015.yaml, the same set-up (there: RMS 4.20 deg against this file's 9.60).
+#   gp_mrac_2015.yaml, the same set-up (there: RMS 3.98 deg against this file's 9.60).
 # As the source: explicit Euler at 0.005 s, no actuator, the reference model started at
 # the plant state. Published: no number for this case in LITERATURE.md (figures only).
 # This run: ok, RMS error 9.60 deg (most of it the transient from 172 deg), |W| 7.12 at 50 s

@@ -352,7 +352,7 @@ class GpBasis(BasisPart):
         return (
             Signal("gp_size", "1", "GP dictionary size", "{n}", 30),
             Signal("gp_novelty", "1", "kernel linear-independence gamma of the last data point", "{gam}", 30.1),
-            Signal("gp_variance", "1", "GP predictive variance k** + k'Ck at the last data point, before its update",
+            Signal("gp_variance", "rad^2", "GP predictive variance k** + k'Ck at the last data point, before its update",
                    "{s2}", 30.2),
             Signal("gp_adaptive_input", "rad", "the GP's share of uad: its posterior mean at the measured state",
                    "{ad}", 30.3),

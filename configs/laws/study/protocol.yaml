@@ -107,4 +107,4 @@ laws:                      # label, and the tuning grid: key -> values (index: o
     why: "the noise variance sets how far one point moves the posterior (its learning rate); the bandwidth, the reach of a point (Grande et al. 2013 swept μ)"
     grid:
       - {key: controller.basis.0.noise_variance, values: [0.01, 0.03, 0.1, 0.3, 1.0]}
-      - {key: controller.basis.0.bandwidth, values: [0.02, 0.05, 0.1]}
+      - {key: controller.basis.0.bandwidth, values: [0.02, 0.05, 0.1, 0.2]}
