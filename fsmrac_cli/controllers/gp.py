@@ -361,4 +361,4 @@ class GpBasis(BasisPart):
 
 
 BASES.register("gp", GpConfig, GpBasis,
-               "GP-MRAC: budgeted sparse online Gaussian process on (phi, p) (Chowdhary et al. 2015)")
+               "budgeted sparse online Gaussian process on (phi, p) (Chowdhary et al. 2015)")
