@@ -68,7 +68,8 @@ part of ``basis:`` it adds its posterior mean to ``uad`` and keeps everything th
 composes around ``uad`` (nominal law, hedging, the closed-loop reference, limits, delays, the
 divergence check). It fills no ``beta`` entries; beside other parts (``basis: [bias, {kind:
 gp}]``) their weights follow ``gamma`` and ``update:`` as usual, and the GP learns the rest.
-Alone, the law's ``W`` is empty and ``gamma`` / ``update:`` do nothing. It is nonlinear in the
+Alone, the law's ``W`` is empty and ``gamma`` / ``update:`` do nothing. No existing law is a special case
+bit for bit (no parameter value makes the posterior mean vanish exactly). It is nonlinear in the
 state and its dictionary, so no linearisation is offered (``analyze`` reports the nominal loop only, as
 for the network; ``margins`` measures by simulation as for every law).
 Records ``gp_size`` (dictionary size), ``gp_novelty`` (``gamma`` of the last point),
