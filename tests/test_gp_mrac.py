@@ -248,3 +248,34 @@ def test_alone_chunked_and_batched_runs_are_bit_identical(monkeypatch):
     for a, b in [(alone[0], batch[0]), (alone[1], batch[1]), (alone[0], chunked)]:
         for name in a.signals:
             np.testing.assert_array_equal(a.signals[name], b.signals[name], err_msg=name)
+
+
+def test_the_gp_law_runs_through_run_sweep_batch_and_margins(tmp_path):
+    import json
+
+    from typer.testing import CliRunner
+
+    from fsmrac_cli.cli import app
+    from conftest import CONFIGS
+
+    runner = CliRunner()
+    law = tmp_path / "gp_short.yaml"
+    law.write_text(f"extends: {CONFIGS / 'laws' / 'gp.yaml'}\nname: gp_short\nduration: 1.0\n"
+                   "output: {plots: false, decimate: 100}\nexpect: {status: ok}\n")
+    run = runner.invoke(app, ["run", str(law), "--out", str(tmp_path / "run"), "--json"])
+    assert run.exit_code == 0, run.output
+    assert json.loads(run.stdout)["status"] == "ok"
+    sweep = tmp_path / "sweep.yaml"
+    sweep.write_text(f"base: {law}\ngrid:\n  controller.basis.0.noise_variance: [0.1, 1.0]\n")
+    swept = runner.invoke(app, ["sweep", str(sweep), "--out", str(tmp_path / "sweep"), "--workers", "1", "--json",
+                                "--no-progress"])
+    assert swept.exit_code == 0, swept.output
+    assert json.loads(swept.stdout)["ok"] == 2
+    batch = runner.invoke(app, ["batch", str(law), "--out", str(tmp_path / "batch"), "--workers", "1",
+                                "--no-progress"])
+    assert batch.exit_code == 0, batch.output
+    margins = runner.invoke(app, ["margins", str(law), "--only", "delay_measurement", "--workers", "1", "--json",
+                                  "--no-progress"])
+    assert margins.exit_code == 0, margins.output
+    measured = json.loads(margins.stdout)["margins"]["delay_measurement"]
+    assert 0.0 < measured["bracket"][0] <= measured["margin"] < measured["bracket"][1]
