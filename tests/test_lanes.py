@@ -96,3 +96,22 @@ def test_the_branch_free_row_lookup_equals_table_value_bit_for_bit():
         for t in np.concatenate([rng.uniform(0.0, 0.6, 200), [0.0, 35 * step, 36 * step, 36.5 * step, 10.0]]):
             expected = scope["table_value"](t, tables[which, row].copy(), n, step)
             assert scope["table_value_row"](t, tables, which, row, n, step) == expected, (which, n, t)
+
+
+def test_a_simd_kernel_that_does_not_compile_falls_back_to_runs_one_after_another(monkeypatch, capsys):
+    """A template the rewrite does not foresee may give code numba cannot type: nothing has run
+    then, so the batch goes through kernel_1 (same results) and says so once."""
+    from numba.core.errors import TypingError
+
+    scenarios = _runs(SIMD_LANES)
+    compiled = runner.run_data(prepare(scenarios[0])).compiled
+
+    def untypable(*args):
+        raise TypingError("untypable")
+
+    monkeypatch.setitem(compiled.kernels, SIMD_LANES, untypable)
+    batch = simulate_batch([prepare(s) for s in scenarios])
+    assert SIMD_LANES not in compiled.kernels
+    assert "does not compile (TypingError); its batches run one run after another" in capsys.readouterr().err
+    for scenario, in_batch in zip(scenarios[:3], batch):
+        assert_same_run(simulate(scenario), in_batch)

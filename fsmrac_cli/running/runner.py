@@ -12,11 +12,13 @@ from __future__ import annotations
 import hashlib
 import json
 import math
+import sys
 import time
 from dataclasses import dataclass, replace
 from typing import Callable, Optional, Sequence
 
 import numpy as np
+from numba.core.errors import NumbaError
 
 from ..controllers import ControllerLaw
 from ..plant import ACTUATORS, PLANTS, ActuatorModel, PlantModel
@@ -317,10 +319,21 @@ def _call(comp, n_begin, n_end, n_final, h, m, decimate, first_sample, row, X, P
         tab, tabn, draws = ((TAB, TABN, stream) if whole else
                             (np.ascontiguousarray(TAB[:, part]), np.ascontiguousarray(TABN[:, part]),
                              np.ascontiguousarray(stream[:, part])))
-        out = max(out, comp.kernels[lanes](
-            n_begin, n_end, n_final, h, m, decimate, first_sample, row,
-            X[part], P[part], VS[part], VSO, SP, SI, SV, SVO, SS, SSO, tab, tabn, command,
-            draws, record[part], wrecord[part], stop[part], reason[part], rows[part]))
+        args = (n_begin, n_end, n_final, h, m, decimate, first_sample, row,
+                X[part], P[part], VS[part], VSO, SP, SI, SV, SVO, SS, SSO, tab, tabn, command,
+                draws, record[part], wrecord[part], stop[part], reason[part], rows[part])
+        try:
+            out = max(out, comp.kernels[lanes](*args))
+        except NumbaError as error:
+            if lanes == 1:
+                raise
+            # the SIMD rewrite made code numba cannot type (a template it does not foresee): nothing
+            # ran, so this structure's batches go through kernel_1 from now on, with one note
+            del comp.kernels[lanes]
+            print(f"note: the SIMD batch kernel of {comp.path.name} does not compile ({type(error).__name__}); "
+                  "its batches run one run after another", file=sys.stderr)
+            return _call(comp, n_begin, n_end, n_final, h, m, decimate, first_sample, row, X, P, VS, VSO, SP, SI,
+                         SV, SVO, SS, SSO, TAB, TABN, command, stream, record, wrecord, stop, reason, rows)
     return out
 
 

@@ -166,8 +166,9 @@ class LaneProgram:
                 continue
             only = next(iter(groups))
             if name in self.raw:
-                # a template's own temporary (e.g. a loop's w_new): a register of its one lane loop
-                if len(groups) > 1:
+                # a template's own temporary (e.g. a loop's w_new): a register of its one lane loop;
+                # a loop variable may be one in several (each loop binds it before every use)
+                if len(groups) > 1 and not all(_loop_variable_only(self.groups[g].stmts, name) for g in groups):
                     raise TemplateError(f"the template temporary {name!r} is used in two lane loops: "
                                         "name it in the block's locals")
                 self.local[name] = only
@@ -288,6 +289,27 @@ def _branches(stmt: ast.stmt) -> bool:
         if isinstance(node, (ast.For, ast.While)):
             return True
     return False
+
+
+def _loop_variable_only(stmts: list[ast.stmt], name: str, bound: bool = False) -> bool:
+    """Whether every use of ``name`` in ``stmts`` is inside a ``for`` loop that binds it."""
+    for stmt in stmts:
+        if isinstance(stmt, ast.For):
+            binds = isinstance(stmt.target, ast.Name) and stmt.target.id == name
+            if not bound and (name in _names(stmt.iter) or (not binds and name in _names(stmt.target))):
+                return False
+            if not _loop_variable_only(stmt.body, name, bound or binds):
+                return False
+            if not _loop_variable_only(stmt.orelse, name, bound):
+                return False
+        elif isinstance(stmt, (ast.If, ast.While)):
+            if not bound and name in _names(stmt.test):
+                return False
+            if not (_loop_variable_only(stmt.body, name, bound) and _loop_variable_only(stmt.orelse, name, bound)):
+                return False
+        elif not bound and name in _names(stmt):
+            return False
+    return True
 
 
 def _copy(node: ast.AST) -> ast.AST:
