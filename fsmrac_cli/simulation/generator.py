@@ -416,32 +416,47 @@ def _kernel(lay: Layout, L: int, integrator: str) -> str:
     check = nl.join(guarded(l, check_chain(lay, rd, l)) for l in lanes)
     record = per_lane(lambda l: [guarded(l, nl.join(record_lines(lay, rd, l)))])
 
+    return loop_source(
+        L, decorator="@njit(cache=True, fastmath=FASTMATH)",
+        doc=f"""Advance instants n_begin <= n < n_end of the runs not stopped, {L} in lockstep per group
+    (n_begin a multiple of m; the number of runs a multiple of {L}). Returns the next record row.""",
+        setup=nl.join(shared), load=load, any_alive=f"({any_alive})", shared_state=nl.join(shared_state),
+        shared_setup=shared_slot("shared_setup"), run_setup=each("run_setup", False), shared_sample=shared_slot("shared_sample"),
+        sample=sample, instant=nl.join([each("instant", False), each("accumulate", True)]), record=record,
+        step=nl.join([each("step_pre", False), rk4, each("step_post", False)]), check=check,
+        shared_sample_end=shared_slot("shared_sample_end"), shared_step=shared_slot("shared_step"), store=store)
+
+
+def loop_source(L: int, *, decorator: str, doc: str, setup: str, load: str, any_alive: str, shared_state: str,
+                shared_setup: str, run_setup: str, shared_sample: str, sample: str, instant: str, record: str,
+                step: str, check: str, shared_sample_end: str, shared_step: str, store: str) -> str:
+    """The one loop of every kernel (the scalar one and the SIMD batch one, simulation/lanes.py), its
+    per-run parts given as source: groups of ``L`` runs, chunk by chunk, sample by sample."""
     return f'''
-@njit(cache=True, fastmath=FASTMATH)
+{decorator}
 def kernel_{L}(n_begin, n_end, n_final, h, m, decimate, sample_begin, row_begin,
            X, P, VS, VSO, SP, SI, SV, SVO, SS, SSO, TAB, TABN, command, STREAM,
            record, wrecord, stop, reason, rows):
-    """Advance instants n_begin <= n < n_end of the runs not stopped, {L} in lockstep per group
-    (n_begin a multiple of m; the number of runs a multiple of {L}). Returns the next record row."""
+    """{doc}"""
     dt = m * h
     hh = 0.5 * h
     h6 = h / 6.0
     n_groups = X.shape[0] // {L}
-{_indent(nl.join(shared), 1)}
+{_indent(setup, 1)}
     row_end = row_begin
     S0 = SS.copy()
     for g in range(n_groups):
 {_indent(load, 2)}
-        if not ({any_alive}):
+        if not {any_alive}:
             continue
         S = S0.copy()
-{_indent(nl.join(shared_state), 2)}
+{_indent(shared_state, 2)}
         n = n_begin
         k = n_begin // m
         j = 0
         r = 0.0
-{_indent(shared_slot("shared_setup"), 2)}
-{_indent(each("run_setup", False), 2)}
+{_indent(shared_setup, 2)}
+{_indent(run_setup, 2)}
         sample_count = 0
         record_count = (decimate - n_begin % decimate) % decimate
         row = row_begin
@@ -453,10 +468,9 @@ def kernel_{L}(n_begin, n_end, n_final, h, m, decimate, sample_begin, row_begin,
                 sample_count = m
                 j = k - sample_begin
                 r = command[j]
-{_indent(shared_slot("shared_sample"), 4)}
+{_indent(shared_sample, 4)}
 {_indent(sample, 4)}
-{_indent(each("instant", False), 3)}
-{_indent(each("accumulate", True), 3)}
+{_indent(instant, 3)}
             if record_count == 0:
 {_indent(record, 4)}
                 record_count = decimate
@@ -465,16 +479,14 @@ def kernel_{L}(n_begin, n_end, n_final, h, m, decimate, sample_begin, row_begin,
             if n == n_final:
                 complete = True
                 break
-{_indent(each("step_pre", False), 3)}
-{_indent(rk4, 3)}
-{_indent(each("step_post", False), 3)}
+{_indent(step, 3)}
 {_indent(check, 3)}
             if sampling:
-{_indent(shared_slot("shared_sample_end"), 4)}
+{_indent(shared_sample_end, 4)}
                 k += 1
             sample_count -= 1
-{_indent(shared_slot("shared_step"), 3)}
-            if not ({any_alive}):
+{_indent(shared_step, 3)}
+            if not {any_alive}:
                 dead = True
                 break
         if complete or not dead:

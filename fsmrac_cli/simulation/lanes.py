@@ -34,7 +34,7 @@ tests/test_lanes.py checks the identity, with divergences inside a group and acr
 
 from __future__ import annotations
 
-from .generator import INTEGRATORS, Layout, Renderer, _indent, ordered_bounds, record_lines, shared_slot_code, \
+from .generator import INTEGRATORS, Layout, Renderer, _indent, loop_source, ordered_bounds, record_lines, shared_slot_code, \
     slot_code, store_lines, stream_lines
 from .lane_rewrite import LaneProgram
 
@@ -134,70 +134,14 @@ def soa_kernel(lay: Layout, integrator: str, L: int = SIMD_LANES) -> str:
     for i, (local, _, _) in enumerate(lay.vstates):
         arrays += [f"{local}__v = np.zeros((VSO[{i + 1}] - VSO[{i}], {L}))",
                    f"{local}__ld__v = np.zeros((VSO[{i + 1}] - VSO[{i}], {L}))"]
-    return ROW_HELPERS + f'''
-@njit(cache=True, fastmath=FASTMATH, error_model="numpy")
-def kernel_{L}(n_begin, n_end, n_final, h, m, decimate, sample_begin, row_begin,
-           X, P, VS, VSO, SP, SI, SV, SVO, SS, SSO, TAB, TABN, command, STREAM,
-           record, wrecord, stop, reason, rows):
-    """Advance instants n_begin <= n < n_end of the runs not stopped, in groups of {L} runs in
+    return ROW_HELPERS + loop_source(
+        L, decorator='@njit(cache=True, fastmath=FASTMATH, error_model="numpy")',
+        doc=f"""Advance instants n_begin <= n < n_end of the runs not stopped, in groups of {L} runs in
     lockstep, structure of arrays (fsmrac_cli.simulation.lanes; the number of runs a multiple of
-    {L}). Returns the next record row."""
-    dt = m * h
-    hh = 0.5 * h
-    h6 = h / 6.0
-    n_groups = X.shape[0] // {L}
-{_indent(nl.join(shared), 1)}
-{_indent(nl.join(arrays), 1)}
-    row_end = row_begin
-    S0 = SS.copy()
-    for g in range(n_groups):
-        base = g * {L}
-{_indent(code["load"], 2)}
-        if not AL.any():
-            continue
-        S = S0.copy()
-{_indent(nl.join(shared_state), 2)}
-        n = n_begin
-        k = n_begin // m
-        j = 0
-        r = 0.0
-{_indent(shared_slot("shared_setup"), 2)}
-{_indent(code["run_setup"], 2)}
-        sample_count = 0
-        record_count = (decimate - n_begin % decimate) % decimate
-        row = row_begin
-        complete = False
-        dead = False
-        for n in range(n_begin, n_end):
-            sampling = sample_count == 0
-            if sampling:
-                sample_count = m
-                j = k - sample_begin
-                r = command[j]
-{_indent(shared_slot("shared_sample"), 4)}
-{_indent(code["sample"], 4)}
-{_indent(code["instant"], 3)}
-            if record_count == 0:
-{_indent(code["record"], 4)}
-                record_count = decimate
-                row += 1
-            record_count -= 1
-            if n == n_final:
-                complete = True
-                break
-{_indent(code["step"], 3)}
-{_indent(code["check"], 3)}
-            if sampling:
-{_indent(shared_slot("shared_sample_end"), 4)}
-                k += 1
-            sample_count -= 1
-{_indent(shared_slot("shared_step"), 3)}
-            if not AL.any():
-                dead = True
-                break
-        if complete or not dead:
-            SS[:] = S
-            row_end = row
-{_indent(code["store"], 2)}
-    return row_end
-'''
+    {L}). Returns the next record row.""",
+        setup=nl.join(shared + arrays), load=f"base = g * {L}" + nl + code["load"], any_alive="AL.any()",
+        shared_state=nl.join(shared_state), shared_setup=shared_slot("shared_setup"), run_setup=code["run_setup"],
+        shared_sample=shared_slot("shared_sample"), sample=code["sample"], instant=code["instant"],
+        record=code["record"], step=code["step"], check=code["check"],
+        shared_sample_end=shared_slot("shared_sample_end"), shared_step=shared_slot("shared_step"),
+        store=code["store"])
