@@ -469,7 +469,7 @@ def main() -> None:
               f"{b / fused[0][1]:.2f}x |" for (n, a), (_, b) in zip(fused, separate)]
     lines += ["", "Target: >= 2.5x the throughput of a run alone per core at 16 runs per call and more. With "
               "fused multiply-adds (the default, the shipped traces) a batch runs its runs one after another "
-              "through the scalar kernel; without them, in groups of 8 on SIMD lanes, each run bit-identical "
+              "through the scalar kernel; without them, in groups of 16 on SIMD lanes, each run bit-identical "
               "to it alone (docs/performance.md)."]
     print("\n".join(lines[-len(fused) - 2:]), flush=True)
 
