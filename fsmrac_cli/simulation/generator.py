@@ -7,11 +7,11 @@ Hashing, writing, compiling and caching the generated module: :mod:`.engine`.
 from __future__ import annotations
 
 import re
-import textwrap
 from dataclasses import dataclass, field
 from typing import Optional
 
 from .blocks import SLOTS, Block, Signal
+from .skeleton import _indent, loop_source
 
 #: fastmath flags of the generated kernel (``simulation.fused_multiply_add: true``, the default): FMA
 #: contraction only. LLVM decides it per basic block and by context (how many uses a product has,
@@ -224,10 +224,6 @@ class Renderer:
         return text.replace("\0", "{").replace("\1", "}")
 
 
-def _indent(text: str, level: int) -> str:
-    return textwrap.indent(text, "    " * level) if text else ""
-
-
 #: lane counts a module is generated for: a run alone uses 1; a batch runs groups of LANES[-1].
 #: Only 1: the runs of a batch go one after the other through the scalar kernel. The interleaved
 #: 4-lane kernel (statement by statement across the lanes, never vectorised by LLVM) measured
@@ -346,6 +342,18 @@ def store_lines(lay: Layout, l: int) -> list[str]:
     return [f"X[run__{l}, {i}] = {local}__{l}" for i, (local, _, _) in enumerate(lay.states)]
 
 
+def shared_lines(lay: Layout) -> list[str]:
+    """The batch-wide parameters, integers and vectors, once per kernel call."""
+    return ([f"{local} = SP[{i}]" for i, (local, _, _) in enumerate(lay.sparams)]
+            + [f"{local} = SI[{i}]" for i, (local, _, _) in enumerate(lay.sints)]
+            + [f"{local} = SV[SVO[{i}]:SVO[{i + 1}]]" for i, (local, _, _) in enumerate(lay.svectors)])
+
+
+def shared_state_lines(lay: Layout) -> list[str]:
+    """The batch-wide states of a group (views of its copy ``S`` of SS)."""
+    return [f"{local} = S[SSO[{i}]:SSO[{i + 1}]]" for i, (local, _, _) in enumerate(lay.sstates)]
+
+
 def stream_lines(lay: Layout, l: int) -> list[str]:
     """This sample's value of every random input of lane ``l``."""
     return [f"{local}__{l} = STREAM[{i}, run__{l}, j]" for i, (local, _, _) in enumerate(lay.streams)]
@@ -405,10 +413,8 @@ def _kernel(lay: Layout, L: int, integrator: str) -> str:
 
     load = per_lane(lambda l: load_lines(lay, l, L))
     store = per_lane(lambda l: store_lines(lay, l))
-    shared = ([f"{local} = SP[{i}]" for i, (local, _, _) in enumerate(lay.sparams)]
-              + [f"{local} = SI[{i}]" for i, (local, _, _) in enumerate(lay.sints)]
-              + [f"{local} = SV[SVO[{i}]:SVO[{i + 1}]]" for i, (local, _, _) in enumerate(lay.svectors)])
-    shared_state = [f"{local} = S[SSO[{i}]:SSO[{i + 1}]]" for i, (local, _, _) in enumerate(lay.sstates)]
+    shared = shared_lines(lay)
+    shared_state = shared_state_lines(lay)
     sample = nl.join(guarded(l, nl.join(stream_lines(lay, l) + [slot_code(lay, rd, "sample", l)])) for l in lanes)
     any_alive = " or ".join(f"alive__{l}" for l in lanes)
 
@@ -425,76 +431,6 @@ def _kernel(lay: Layout, L: int, integrator: str) -> str:
         sample=sample, instant=nl.join([each("instant", False), each("accumulate", True)]), record=record,
         step=nl.join([each("step_pre", False), rk4, each("step_post", False)]), check=check,
         shared_sample_end=shared_slot("shared_sample_end"), shared_step=shared_slot("shared_step"), store=store)
-
-
-def loop_source(L: int, *, decorator: str, doc: str, setup: str, load: str, any_alive: str, shared_state: str,
-                shared_setup: str, run_setup: str, shared_sample: str, sample: str, instant: str, record: str,
-                step: str, check: str, shared_sample_end: str, shared_step: str, store: str) -> str:
-    """The one loop of every kernel (the scalar one and the SIMD batch one, simulation/lanes.py), its
-    per-run parts given as source: groups of ``L`` runs, chunk by chunk, sample by sample."""
-    return f'''
-{decorator}
-def kernel_{L}(n_begin, n_end, n_final, h, m, decimate, sample_begin, row_begin,
-           X, P, VS, VSO, SP, SI, SV, SVO, SS, SSO, TAB, TABN, command, STREAM,
-           record, wrecord, stop, reason, rows):
-    """{doc}"""
-    dt = m * h
-    hh = 0.5 * h
-    h6 = h / 6.0
-    n_groups = X.shape[0] // {L}
-{_indent(setup, 1)}
-    row_end = row_begin
-    S0 = SS.copy()
-    for g in range(n_groups):
-{_indent(load, 2)}
-        if not {any_alive}:
-            continue
-        S = S0.copy()
-{_indent(shared_state, 2)}
-        n = n_begin
-        k = n_begin // m
-        j = 0
-        r = 0.0
-{_indent(shared_setup, 2)}
-{_indent(run_setup, 2)}
-        sample_count = 0
-        record_count = (decimate - n_begin % decimate) % decimate
-        row = row_begin
-        complete = False
-        dead = False
-        for n in range(n_begin, n_end):
-            sampling = sample_count == 0
-            if sampling:
-                sample_count = m
-                j = k - sample_begin
-                r = command[j]
-{_indent(shared_sample, 4)}
-{_indent(sample, 4)}
-{_indent(instant, 3)}
-            if record_count == 0:
-{_indent(record, 4)}
-                record_count = decimate
-                row += 1
-            record_count -= 1
-            if n == n_final:
-                complete = True
-                break
-{_indent(step, 3)}
-{_indent(check, 3)}
-            if sampling:
-{_indent(shared_sample_end, 4)}
-                k += 1
-            sample_count -= 1
-{_indent(shared_step, 3)}
-            if not {any_alive}:
-                dead = True
-                break
-        if complete or not dead:
-            SS[:] = S
-            row_end = row
-{_indent(store, 2)}
-    return row_end
-'''
 
 
 def bound_texts(lay: Layout) -> list[str]:

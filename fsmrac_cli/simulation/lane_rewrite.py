@@ -7,7 +7,8 @@ import ast
 from dataclasses import dataclass, field
 from typing import Union
 
-from .generator import Layout, TemplateError, _indent
+from .generator import Layout, TemplateError
+from .skeleton import _indent
 
 _SUFFIX = "__0"
 
@@ -66,6 +67,7 @@ class LaneProgram:
         #: batch-wide integers the templates may compute indices from (sizes, constants' names)
         self.int_shared = {local for local, _, _ in lay.sints}
         self.raw: set[str] = set()      # template temporaries (no suffix) that differ across runs
+        self.helper_columns: set[str] = set()  # vectors (kernel names) passed whole to a helper
         self.segments: list[list[Item]] = []
         self.groups: list[Group] = []
         self._parsed: list[list[ast.stmt]] = []
@@ -156,7 +158,6 @@ class LaneProgram:
                 for name in _names(stmt):
                     if self._per_run_name(name):
                         where.setdefault(name, set()).add(group.index)
-        self.local: dict[str, int] = {}
         self._assignments = [n for g in self.groups for st in g.stmts for n in ast.walk(st)
                              if isinstance(n, (ast.Assign, ast.AugAssign))]
         for name, groups in where.items():
@@ -171,9 +172,8 @@ class LaneProgram:
                 if len(groups) > 1 and not all(_loop_variable_only(self.groups[g].stmts, name) for g in groups):
                     raise TemplateError(f"the template temporary {name!r} is used in two lane loops: "
                                         "name it in the block's locals")
-                self.local[name] = only
             elif len(groups) == 1 and self._first_is_store(self.groups[only].stmts, name):
-                self.local[name] = only
+                pass  # a register of its one lane loop
             elif self._is_int(name):
                 self.int_slots[name] = len(self.int_slots)
             else:
@@ -353,9 +353,10 @@ class _Rewrite(ast.NodeTransformer):
         return self.generic_visit(node)
 
     def _through_copies(self, stmt: ast.stmt, expressions: list[ast.AST]):
-        """A statement that passes a whole per-run vector to a helper: the helper gets a contiguous
-        copy of the lane's column (a compiled helper may need contiguity, e.g. ``reshape``), copied
-        back after the statement (the helper may write into it)."""
+        """A statement that passes a whole per-run vector to a helper: the helper gets the lane's
+        column copied into the vector's contiguous buffer ``<v>__vc`` (allocated once per kernel call;
+        a compiled helper may need contiguity, e.g. ``reshape``), copied back after the statement
+        (the helper may write into it)."""
         vectors: list[str] = []
         for expr in expressions:
             for node in ast.walk(expr):
@@ -367,14 +368,14 @@ class _Rewrite(ast.NodeTransformer):
                             node.args[i] = ast.Name(_vector(arg.id) + "c", ast.Load())
         if not vectors:
             return None
+        self.p.helper_columns |= {_vector(v) for v in vectors}
         targets = stmt.targets if isinstance(stmt, ast.Assign) else [getattr(stmt, "target", None)]
         if any(isinstance(n, ast.Name) and n.id in vectors for t in targets if t is not None for n in ast.walk(t)):
             raise TemplateError("a statement writes a vector it also passes to a helper")
         column = [ast.Slice(), _lane()]
-        before = [ast.Assign([ast.Name(_vector(v) + "c", ast.Store())],
-                             ast.Call(ast.Attribute(ast.Name("np", ast.Load()), "ascontiguousarray", ast.Load()),
-                                      [ast.Subscript(ast.Name(_vector(v), ast.Load()),
-                                                     ast.Tuple(list(column), ast.Load()), ast.Load())], []))
+        before = [ast.Assign([ast.Subscript(ast.Name(_vector(v) + "c", ast.Load()), ast.Slice(), ast.Store())],
+                             ast.Subscript(ast.Name(_vector(v), ast.Load()), ast.Tuple(list(column), ast.Load()),
+                                           ast.Load()))
                   for v in vectors]
         after = [ast.Assign([ast.Subscript(ast.Name(_vector(v), ast.Load()), ast.Tuple(list(column), ast.Load()),
                                            ast.Store())], ast.Name(_vector(v) + "c", ast.Load())) for v in vectors]

@@ -34,9 +34,10 @@ tests/test_lanes.py checks the identity, with divergences inside a group and acr
 
 from __future__ import annotations
 
-from .generator import INTEGRATORS, Layout, Renderer, _indent, loop_source, ordered_bounds, record_lines, shared_slot_code, \
-    slot_code, store_lines, stream_lines
+from .generator import (INTEGRATORS, Layout, Renderer, load_lines, ordered_bounds, record_lines, shared_lines,
+                        shared_slot_code, shared_state_lines, slot_code, store_lines, stream_lines)
 from .lane_rewrite import LaneProgram
+from .skeleton import _indent, loop_source
 
 #: generator.HELPERS' table_value on row ``row`` of table ``which`` of TAB, read in place (a row view
 #: per lookup would cost two reference-count calls), written without branches so that the lookups of a
@@ -99,10 +100,9 @@ def soa_kernel(lay: Layout, integrator: str, L: int = SIMD_LANES) -> str:
     rd = Renderer(lay)
     nl = "\n"
     program = LaneProgram(lay, L)
-    load = [x for x in (f"{local}__0 = X[run__0, {i}]" for i, (local, _, _) in enumerate(lay.states))]
-    load = ["alive__0 = stop[run__0] < 0"] + load
-    load += [f"{local}__0 = P[run__0, {i}]" for i, (local, _, _) in enumerate(lay.params)]
-    load += [f"{local}__0 = VS[run__0, VSO[{i}]:VSO[{i + 1}]]" for i, (local, _, _) in enumerate(lay.vstates)]
+    # the scalar kernel's load (the run index and tables are rewritten away: tables are read in
+    # place), then the chunk-start copies a stopped lane restarts from
+    load = load_lines(lay, 0, 1)
     load += [f"{local}__ld__0 = {local}__0" for local, _, _ in lay.states]
     load += [f"{local}__ld__0[:] = {local}__0" for local, _, _ in lay.vstates]
     seg = {
@@ -124,16 +124,16 @@ def soa_kernel(lay: Layout, integrator: str, L: int = SIMD_LANES) -> str:
     def shared_slot(name: str) -> str:
         return shared_slot_code(lay, rd, name)
 
-    shared = ([f"{local} = SP[{i}]" for i, (local, _, _) in enumerate(lay.sparams)]
-              + [f"{local} = SI[{i}]" for i, (local, _, _) in enumerate(lay.sints)]
-              + [f"{local} = SV[SVO[{i}]:SVO[{i + 1}]]" for i, (local, _, _) in enumerate(lay.svectors)])
-    shared_state = [f"{local} = S[SSO[{i}]:SSO[{i + 1}]]" for i, (local, _, _) in enumerate(lay.sstates)]
+    shared = shared_lines(lay)
+    shared_state = shared_state_lines(lay)
     arrays = [f"LV = np.zeros({max(1, program.n_slots) * L})", f"AL = np.zeros({L}, dtype=np.bool_)"]
     if program.int_slots:
         arrays.append(f"LI = np.zeros({len(program.int_slots) * L}, dtype=np.int64)")
     for i, (local, _, _) in enumerate(lay.vstates):
         arrays += [f"{local}__v = np.zeros((VSO[{i + 1}] - VSO[{i}], {L}))",
                    f"{local}__ld__v = np.zeros((VSO[{i + 1}] - VSO[{i}], {L}))"]
+        if f"{local}__v" in program.helper_columns:  # a lane's column, contiguous, for a helper
+            arrays.append(f"{local}__vc = np.zeros(VSO[{i + 1}] - VSO[{i}])")
     return ROW_HELPERS + loop_source(
         L, decorator='@njit(cache=True, fastmath=FASTMATH, error_model="numpy")',
         doc=f"""Advance instants n_begin <= n < n_end of the runs not stopped, in groups of {L} runs in
