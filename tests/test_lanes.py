@@ -69,11 +69,17 @@ def test_separate_rounding_changes_only_the_last_bits():
 
 def test_the_lane_loop_is_innermost_and_temporaries_of_one_loop_stay_registers():
     """The rewrite keeps a loop that is the same for every run outside and puts the lane loop inside
-    it (so that LLVM vectorises across runs), and a per-run temporary read only in its own lane loop
+    it (so that LLVM vectorises across runs), over a lane count LLVM cannot fold; a load the same for
+    every lane is bound before its lane loop; and a per-run temporary read only in its own lane loop
     is a local, not an array element."""
     source = runner.run_data(prepare(make(duration=1.0, simulation=SEPARATE))).compiled.source
     simd = source[source.index(f"def kernel_{SIMD_LANES}("):]
-    assert re.search(r"for i in range\(ctl_W__v\.shape\[0\]\):\n\s+for l in range\(%d\):\n\s+w_new = " % SIMD_LANES, simd)
+    assert f"    n_lanes = min({SIMD_LANES}, X.shape[0])\n" in simd
+    assert f"range({SIMD_LANES})" not in simd
+    assert re.search(r"for i in range\(ctl_W__v\.shape\[0\]\):\n\s+for l in range\(n_lanes\):\n\s+w_new = ", simd)
+    hoisted = re.search(r"\n\s+(lane_u\d+) = ctl1_hc\[q\]\n\s+(lane_u\d+) = ctl1_hs\[q\]\n\s+for l in range\(n_lanes\):\n"
+                        r"\s+ctl_beta__v\[0 \+ 1 \+ q, l\] = \1\n", simd)
+    assert hoisted and "ctl1_hc[q]" not in simd[hoisted.end():hoisted.end() + 300]
     assert re.search(r"\n\s+k1_plant_p__0 = LV\[\d+ \+ l\] \* LV\[\d+ \+ l\]", simd)
     assert "ctl_W__0" not in simd and "run__0" not in simd
 

@@ -126,7 +126,9 @@ def soa_kernel(lay: Layout, integrator: str, L: int = SIMD_LANES) -> str:
 
     shared = shared_lines(lay)
     shared_state = shared_state_lines(lay)
-    arrays = [f"LV = np.zeros({max(1, program.n_slots) * L})", f"AL = np.zeros({L}, dtype=np.bool_)"]
+    # L, as a value LLVM cannot fold (X holds a multiple of L runs): see LaneProgram._emit_items
+    arrays = [f"n_lanes = min({L}, X.shape[0])"]
+    arrays += [f"LV = np.zeros({max(1, program.n_slots) * L})", f"AL = np.zeros({L}, dtype=np.bool_)"]
     if program.int_slots:
         arrays.append(f"LI = np.zeros({len(program.int_slots) * L}, dtype=np.int64)")
     for i, (local, _, _) in enumerate(lay.vstates):
