@@ -20,6 +20,18 @@ def short(value: Any) -> str:
     return text if len(text) <= 2 * MAX_SHOWN else text[: 2 * MAX_SHOWN] + "..."
 
 
+#: characters of a file name a message shows whole (the system's PATH_MAX): a user copies it from the
+#: message, so a path is cut only where no file could have it
+MAX_PATH_SHOWN = 4096
+
+
+def shown_path(path: Any) -> str:
+    """A file name as a message shows it: whole (non-printable characters escaped) up to
+    :data:`MAX_PATH_SHOWN` characters, else cut as :func:`short` cuts a value."""
+    text = repr(str(path))[1:-1]
+    return text if len(text) <= MAX_PATH_SHOWN else short(str(path))[1:-1]
+
+
 class FsmracError(Exception):
     """Base class of every error the tool raises on purpose."""
 

@@ -13,7 +13,7 @@ from typing import Any, Optional
 
 import yaml
 
-from ..errors import MAX_SHOWN, ConfigError, short
+from ..errors import MAX_SHOWN, ConfigError, short, shown_path
 
 #: Limits on what is read (README, Bad input). Scenario files are small: these
 #: are far above any real one and far below what would hurt the machine.
@@ -163,7 +163,7 @@ def _kind_of(mode: int) -> str:
 def read_text(path: Path, top: Optional[Path] = None) -> str:
     """The UTF-8 text of a regular file of at most :data:`MAX_FILE_BYTES`; every failure a ConfigError."""
     top = top or path
-    shown = short(str(path))[1:-1]
+    shown = shown_path(path)
     extended = "" if path == top else f" (extended from {top})"
     try:
         info = os.stat(path)
@@ -222,7 +222,7 @@ def decode(data: bytes, where: str) -> str:
 def read_yaml(path: Path, top: Path) -> dict:
     """The top-level mapping of one YAML file (``top``: the file whose ``extends:`` chain led here)."""
     text = read_text(path, top)
-    where = short(str(path))[1:-1] + ("" if path == top else f" (extended from {top})")
+    where = shown_path(path) + ("" if path == top else f" (extended from {top})")
     data = parse_yaml(text, where)
     if data is None:
         data = {}
