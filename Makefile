@@ -3,6 +3,9 @@ PYTHON ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
+# the suite runs on every core (pytest-xdist), a test file per worker at a time so that the
+# kernels a file compiles are compiled once; PYTEST_WORKERS=0 runs it in one process
+PYTEST_WORKERS ?= auto
 
 .PHONY: run test bench clean
 
@@ -16,7 +19,7 @@ run: $(STAMP)
 	$(BIN)/fsmrac run configs/challenge.yaml
 
 test: $(STAMP)
-	$(BIN)/python -m pytest -q
+	$(BIN)/python -m pytest -q -n $(PYTEST_WORKERS) --dist loadfile
 	$(BIN)/fsmrac batch configs/ci/*.yaml --junit results/junit.xml --out results/batch --no-progress
 
 bench: $(STAMP)

@@ -135,14 +135,19 @@ def c_peer(repeats: int):
     delta = float(np.max(np.abs(simulate(scenario, prepared=prepared).signals["roll_angle"] - roll)))
     # the target beside its reference: kernel and C loop in turn in this process, ratio pair by pair
     # (pairing keeps the ratio meaningful when the machine's speed drifts)
-    timed = load_scenario(FSMRAC, ["output.plots=false"])
-    timed_prepared = prepare(timed)
-    simulate(timed, prepared=timed_prepared)
-    ratios = []
+    # (the default rounding, fused multiply-adds like the C loop's -O3 -march=native, and
+    # fused_multiply_add: false, each operation rounded on its own)
+    timed = [load_scenario(FSMRAC, ["output.plots=false"] + extra)
+             for extra in ([], ["simulation.fused_multiply_add=false"])]
+    timed_prepared = [prepare(s) for s in timed]
+    for s, p in zip(timed, timed_prepared):
+        simulate(s, prepared=p)
+    ratios: tuple[list, list] = ([], [])
     for _ in range(repeats):
-        kernel = simulate(timed, prepared=timed_prepared).kernel_seconds
-        ratios.append(kernel / once()[0])
-    return scenario.n_steps, seconds, delta, statistics.median(ratios)
+        for s, p, out in zip(timed, timed_prepared, ratios):
+            kernel = simulate(s, prepared=p).kernel_seconds
+            out.append(kernel / once()[0])
+    return scenario.n_steps, seconds, delta, statistics.median(ratios[0]), statistics.median(ratios[1])
 
 
 SUITE_CODE = """
@@ -151,7 +156,8 @@ from pathlib import Path
 kernels, numba_cache = tempfile.mkdtemp(), tempfile.mkdtemp()
 env = {**os.environ, "FSMRAC_KERNEL_CACHE": kernels, "NUMBA_CACHE_DIR": numba_cache}
 start = time.perf_counter()
-done = subprocess.run([sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider"], env=env, cwd=sys.argv[1],
+done = subprocess.run([sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", "-n", "auto", "--dist", "loadfile"],
+                      env=env, cwd=sys.argv[1],
                       stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
 seconds = time.perf_counter() - start
 modules = len(list(Path(kernels).glob("fsmrac_kernel_*.py")))
@@ -401,11 +407,12 @@ def main() -> None:
               for label, steps, seconds, rate, loop, best in kernel]
     c_loop = c_peer(repeats)
     if c_loop is not None:
-        steps, seconds, delta, ratio = c_loop
+        steps, seconds, delta, ratio, ratio_separate = c_loop
         lines += [f"| same FS-MRAC loop in C (`benchmarks/c_loop.c`, cc -O3 -march=native) | {steps:,} | "
                   f"{seconds * 1e3:.1f} | {steps / seconds / 1e6:.2f} M | | max abs(delta roll angle) {delta:.1e} rad |",
                   "", f"FS-MRAC kernel time / C loop time, in turn in one process ({repeats} pairs, median of the "
-                  f"pair ratios): **{ratio:.2f}** (target < 1.0)."]
+                  f"pair ratios; target < 1.0): **{ratio:.2f}** with the default rounding (fused multiply-adds, "
+                  f"as the C loop compiles), **{ratio_separate:.2f}** with `simulation.fused_multiply_add: false`."]
     lines += ["", "Kernel columns: time inside the compiled calls; the last column adds drawing the "
               "command and noise per chunk in NumPy (the noise alone is 500,000 Gaussian draws). "
               "The kernel time excludes the first touch of the output arrays (done just before the call; on "
