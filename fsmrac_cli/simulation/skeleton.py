@@ -73,7 +73,10 @@ def kernel_{L}(n_begin, n_end, n_final, h, m, decimate, sample_begin, row_begin,
                 dead = True
                 break
         if complete or not dead:
-            SS[:] = S
+            # element by element: a slice assignment makes numba compile its shape-mismatch error
+            # path, about 2 s of the first kernel compiled in a process (half of it)
+            for i_shared in range(SS.shape[0]):
+                SS[i_shared] = S[i_shared]
             row_end = row
 {_indent(store, 2)}
     return row_end
