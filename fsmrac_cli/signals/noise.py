@@ -36,6 +36,7 @@ from pydantic import Field
 from ..registry import Registry
 from ..schema import ComponentConfig
 from ..seeding import generator
+from .normal_draws import fill_standard_normal
 
 MODES = ("per_sample", "density", "fixed_rate")
 
@@ -102,14 +103,15 @@ class Stream:
 
 
 class GaussianStream(Stream):
-    """``std * xi``, ``xi`` standard normal from ``rng``: one generator call per fill, in place
-    (``std * rng.standard_normal(n)`` rounded alike: one multiplication)."""
+    """``std * xi``, ``xi`` standard normal from ``rng``: one compiled loop per fill, in place
+    (``std * rng.standard_normal(n)``, the same draws (:mod:`.normal_draws`) rounded alike: one
+    multiplication)."""
 
     def __init__(self, rng: np.random.Generator, std: float) -> None:
         self.rng, self.std = rng, float(std)
 
     def fill(self, out: np.ndarray) -> None:
-        self.rng.standard_normal(out=out)
+        fill_standard_normal(self.rng, out)
         np.multiply(out, self.std, out=out)
 
 
