@@ -293,6 +293,7 @@ import numpy as np
 from fsmrac_cli.sweep.spec import load_sweep
 from fsmrac_cli.running import runner
 from fsmrac_cli.storage import write_record, write_result
+from fsmrac_cli.signals.noise import GaussianStream
 t = time.perf_counter()
 spec = load_sweep(sys.argv[1], None, "0:65", ["output.traces=" + sys.argv[2], "output.decimate=" + sys.argv[3]] + sys.argv[4:], Path(tempfile.mkdtemp()))
 validation = (time.perf_counter() - t) * 64 / 65
@@ -310,24 +311,30 @@ t = time.perf_counter()
 for i in range(0, 64, 32):
     write_record([(str(j), results[j], 0.0) for j in range(i, i + 32)], directory / f"batch-{i}.h5")
 record = time.perf_counter() - t
-# the noise of the 64 runs, per chunk as before (draw(n): a new array, scaled, copied into the buffer)
-# against the in-place fill (runner.fill_streams), in turn, same values
+# the noise of the 64 runs drawn into the batch's buffer by NumPy's standard_normal (as before the
+# compiled draws) against runner.fill_streams (signals/normal_draws.py), in turn; the same values
 samples = spec.runs[0].scenario.n_steps // spec.runs[0].scenario.steps_per_sample + 1
-def noise(fill):
+def noise(compiled):
     draws = [r.values("streams") for r in (runner.run_data(d.prepared) for d in data)]
     buffer, stop = np.zeros((len(draws[0]), 64, runner.CHUNK_SAMPLES)), np.full(64, -1)
     t = time.perf_counter()
     for start in range(0, samples, runner.CHUNK_SAMPLES):
         count = min(runner.CHUNK_SAMPLES, samples - start)
-        if fill:
+        if compiled:
             runner.fill_streams(draws, stop, buffer, count)
         else:
             for b, run in enumerate(draws):
                 for i, draw in enumerate(run):
-                    buffer[i, b, :count] = draw(count)
-    return time.perf_counter() - t
+                    out = buffer[i, b, :count]
+                    if isinstance(draw, GaussianStream):
+                        draw.rng.standard_normal(out=out)
+                        np.multiply(out, draw.std, out=out)
+                    else:
+                        draw.fill(out)
+    return time.perf_counter() - t, buffer
 pairs = [(noise(False), noise(True)) for _ in range(3)]
-before, after = statistics.median(p[0] for p in pairs), statistics.median(p[1] for p in pairs)
+assert all(np.array_equal(a[1], b[1]) for a, b in pairs)
+before, after = statistics.median(p[0][0] for p in pairs), statistics.median(p[1][0] for p in pairs)
 print(validation, once, prepare, kernel, loop - kernel, hdf5, record, before, after)
 """
 
@@ -336,7 +343,7 @@ def phase_rows(traces: str, decimate: int, sets=()):
     """Where the time of 64 challenge runs goes, in one process: sweep expansion and validation,
     the first run's components (one-off imports and compiled-function loads), component building
     (gust tables), kernel, signal drawing (command, noise), HDF5 files one per run against one batch
-    record per 32 runs, and the noise drawn per chunk as before against in place."""
+    record per 32 runs, and the noise drawn by NumPy against the compiled draws."""
     out = subprocess.run([sys.executable, "-c", PHASES_CODE, str(FSMRAC), traces, str(decimate), *sets],
                          capture_output=True, text=True, cwd=ROOT, check=True).stdout.split()
     return [float(x) for x in out]
@@ -513,7 +520,7 @@ def main() -> None:
                   f"| per run: building components (gust table; the filter designed once) | {build / 64 * 1e3:.2f} ms |",
                   f"| per run: kernel (in a batch of 64) | {kern / 64 * 1e3:.1f} ms |",
                   f"| per run: drawing command and noise, packing | {draw / 64 * 1e3:.1f} ms |",
-                  f"| per run: noise alone, drawn in place (reference: per chunk into a new array, copied) | "
+                  f"| per run: noise alone, compiled draws (reference: NumPy's standard_normal, the same values) | "
                   f"{noise_after / 64 * 1e3:.2f} ms ({noise_before / 64 * 1e3:.2f} ms; "
                   f"{noise_after / noise_before:.2f}x) |",
                   *([f"| per run: one batch record per 32 runs, what a sweep writes (reference: one HDF5 file per "

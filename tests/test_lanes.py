@@ -30,7 +30,9 @@ def _runs(n: int, diverging: tuple[int, ...] = (), **changes) -> list:
 
 def test_a_batch_on_simd_lanes_equals_each_run_alone_bit_for_bit_with_divergences_inside():
     """SIMD_LANES + 2 runs: one group on the SIMD kernel (runs 2 and 5 diverge inside it), then two
-    through kernel_1; each equals the run alone in every signal, weight, metric and status."""
+    through kernel_1 (fewer than runner.PARTIAL_GROUP_RUNS); each equals the run alone in every signal,
+    weight, metric and status."""
+    assert runner.PARTIAL_GROUP_RUNS > 2
     scenarios = _runs(SIMD_LANES + 2, diverging=(2, 5))
     data = runner.run_data(prepare(scenarios[0]))
     assert SIMD_LANES in data.compiled.kernels and f"def kernel_{SIMD_LANES}(" in data.compiled.source
@@ -39,6 +41,29 @@ def test_a_batch_on_simd_lanes_equals_each_run_alone_bit_for_bit_with_divergence
     assert batch[2].divergence_reason.startswith("|aileron|")
     for scenario, in_batch in zip(scenarios, batch):
         assert_same_run(simulate(scenario), in_batch)
+
+
+def test_a_partial_last_group_runs_on_simd_lanes_and_equals_each_run_alone(monkeypatch):
+    """SIMD_LANES + 5 runs: a whole group, then a group of 5 lanes (runner.PARTIAL_GROUP_RUNS <= 5) in
+    which runs 17 and 19 diverge, and no run through kernel_1; the lanes past the fifth hold the first
+    group's values and must neither run nor count as alive."""
+    assert runner.PARTIAL_GROUP_RUNS <= 5
+    scenarios = _runs(SIMD_LANES + 5, diverging=(3, 17, 19))
+    alone = [simulate(s) for s in scenarios]
+    kernels = runner.run_data(prepare(scenarios[0])).compiled.kernels
+    scalar_runs = []
+
+    def kernel_1(*args):
+        scalar_runs.append(args[8].shape[0])  # X
+        return scalar(*args)
+
+    scalar = kernels[1]
+    monkeypatch.setitem(kernels, 1, kernel_1)
+    batch = simulate_batch([prepare(s) for s in scenarios])
+    assert scalar_runs == []
+    assert [i for i, r in enumerate(batch) if r.status != "ok"] == [3, 17, 19]
+    for single, in_batch in zip(alone, batch):
+        assert_same_run(single, in_batch)
 
 
 def test_simd_lanes_across_chunk_boundaries_equal_the_run_alone(monkeypatch):
@@ -74,7 +99,7 @@ def test_the_lane_loop_is_innermost_and_temporaries_of_one_loop_stay_registers()
     is a local, not an array element."""
     source = runner.run_data(prepare(make(duration=1.0, simulation=SEPARATE))).compiled.source
     simd = source[source.index(f"def kernel_{SIMD_LANES}("):]
-    assert f"    n_lanes = min({SIMD_LANES}, X.shape[0])\n" in simd
+    assert f"        n_lanes = min({SIMD_LANES}, X.shape[0] - base)\n" in simd
     assert f"range({SIMD_LANES})" not in simd
     assert re.search(r"for i in range\(ctl_W__v\.shape\[0\]\):\n\s+for l in range\(n_lanes\):\n\s+w_new = ", simd)
     hoisted = re.search(r"\n\s+(lane_u\d+) = ctl1_hc\[q\]\n\s+(lane_u\d+) = ctl1_hs\[q\]\n\s+for l in range\(n_lanes\):\n"

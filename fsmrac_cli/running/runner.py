@@ -32,6 +32,11 @@ from .result import SimulationResult
 
 #: Controller samples per kernel call. Fixed: part of what makes traces reproducible.
 CHUNK_SAMPLES = 1 << 16
+#: a batch's runs past its whole SIMD groups go to the SIMD kernel as one partial group when there
+#: are at least this many, else one by one through kernel_1. Per run, the challenge's partial group
+#: against kernel_1 (5 s runs, best of 5, in turn): 2 runs 1.24x, 3 runs 1.02x, 4 runs 0.71x,
+#: 8 runs 0.51x, 12 runs 0.46x
+PARTIAL_GROUP_RUNS = 4
 
 
 @dataclass(frozen=True)
@@ -303,12 +308,14 @@ def simulate_batch(prepared: Sequence[Prepared], progress: Optional[Callable[[fl
 
 def _call(comp, n_begin, n_end, n_final, h, m, decimate, first_sample, row, X, P, VS, VSO, SP, SI, SV, SVO, SS,
           SSO, TAB, TABN, command, stream, record, wrecord, stop, reason, rows) -> int:
-    """Groups of the widest lane count (the vectorised kernel, simulation/lanes.py), then the rest
-    one by one through kernel_1: the same arithmetic per run. The inputs split along the run axis
-    are copied to contiguous arrays, so each kernel compiles one signature only."""
+    """Groups of the widest lane count (the vectorised kernel, simulation/lanes.py), its last group
+    partial if it holds PARTIAL_GROUP_RUNS runs or more, else the rest one by one through kernel_1:
+    the same arithmetic per run. The inputs split along the run axis are copied to contiguous arrays,
+    so each kernel compiles one signature only."""
     n_runs = X.shape[0]
     wide = max(comp.kernels)
-    cut = n_runs - n_runs % wide if wide > 1 else 0
+    rest = n_runs % wide
+    cut = (n_runs if rest >= PARTIAL_GROUP_RUNS else n_runs - rest) if wide > 1 else 0
     shared0 = SS.copy()
     out = row
     for lanes, part in ((wide, slice(0, cut)), (1, slice(cut, n_runs))):

@@ -92,7 +92,8 @@ def _store_all(lay: Layout) -> list[str]:
 
 def soa_kernel(lay: Layout, integrator: str, L: int = SIMD_LANES) -> str:
     """Source of ``kernel_<L>``: groups of ``L`` runs, structure of arrays (see the module doc).
-    Same arguments as the scalar ``kernel_1``; the number of runs must be a multiple of ``L``.
+    Same arguments as the scalar ``kernel_1``; any number of runs (the last group may hold fewer
+    than ``L``).
 
     Raises :class:`TemplateError` if a template cannot be rewritten into lane loops (the batch
     then runs its runs one after another through ``kernel_1``).
@@ -126,9 +127,7 @@ def soa_kernel(lay: Layout, integrator: str, L: int = SIMD_LANES) -> str:
 
     shared = shared_lines(lay)
     shared_state = shared_state_lines(lay)
-    # L, as a value LLVM cannot fold (X holds a multiple of L runs): see LaneProgram._emit_items
-    arrays = [f"n_lanes = min({L}, X.shape[0])"]
-    arrays += [f"LV = np.zeros({max(1, program.n_slots) * L})", f"AL = np.zeros({L}, dtype=np.bool_)"]
+    arrays = [f"LV = np.zeros({max(1, program.n_slots) * L})", f"AL = np.zeros({L}, dtype=np.bool_)"]
     if program.int_slots:
         arrays.append(f"LI = np.zeros({len(program.int_slots) * L}, dtype=np.int64)")
     for i, (local, _, _) in enumerate(lay.vstates):
@@ -136,12 +135,17 @@ def soa_kernel(lay: Layout, integrator: str, L: int = SIMD_LANES) -> str:
                    f"{local}__ld__v = np.zeros((VSO[{i + 1}] - VSO[{i}], {L}))"]
         if f"{local}__v" in program.helper_columns:  # a lane's column, contiguous, for a helper
             arrays.append(f"{local}__vc = np.zeros(VSO[{i + 1}] - VSO[{i}])")
+    # the group's lanes: L, or fewer in the last group; a value LLVM cannot fold either way (see
+    # LaneProgram._emit_items); the lanes past them are not alive
+    group_start = [f"base = g * {L}", f"n_lanes = min({L}, X.shape[0] - base)",
+                   f"for l_unused in range(n_lanes, {L}):", "    AL[l_unused] = False"]
     return ROW_HELPERS + loop_source(
         L, decorator='@njit(cache=True, fastmath=FASTMATH, error_model="numpy")',
         doc=f"""Advance instants n_begin <= n < n_end of the runs not stopped, in groups of {L} runs in
-    lockstep, structure of arrays (fsmrac_cli.simulation.lanes; the number of runs a multiple of
-    {L}). Returns the next record row.""",
-        setup=nl.join(shared + arrays), load=f"base = g * {L}" + nl + code["load"], any_alive="AL.any()",
+    lockstep (the last group may hold fewer), structure of arrays (fsmrac_cli.simulation.lanes).
+    Returns the next record row.""",
+        setup=nl.join(shared + arrays), load=nl.join(group_start + [code["load"]]), any_alive="AL.any()",
+        groups=f"(X.shape[0] + {L - 1}) // {L}",
         shared_state=nl.join(shared_state), shared_setup=shared_slot("shared_setup"), run_setup=code["run_setup"],
         shared_sample=shared_slot("shared_sample"), sample=code["sample"], instant=code["instant"],
         record=code["record"], step=code["step"], check=code["check"],

@@ -12,9 +12,11 @@ def _indent(text: str, level: int) -> str:
 
 def loop_source(L: int, *, decorator: str, doc: str, setup: str, load: str, any_alive: str, shared_state: str,
                 shared_setup: str, run_setup: str, shared_sample: str, sample: str, instant: str, record: str,
-                step: str, check: str, shared_sample_end: str, shared_step: str, store: str) -> str:
+                step: str, check: str, shared_sample_end: str, shared_step: str, store: str,
+                groups: str = "") -> str:
     """The one loop of every kernel (the scalar one and the SIMD batch one, simulation/lanes.py), its
-    per-run parts given as source: groups of ``L`` runs, chunk by chunk, sample by sample."""
+    per-run parts given as source: groups of ``L`` runs, chunk by chunk, sample by sample; ``groups``:
+    the expression of their number (default: whole groups, ``X.shape[0] // L``)."""
     return f'''
 {decorator}
 def kernel_{L}(n_begin, n_end, n_final, h, m, decimate, sample_begin, row_begin,
@@ -24,7 +26,7 @@ def kernel_{L}(n_begin, n_end, n_final, h, m, decimate, sample_begin, row_begin,
     dt = m * h
     hh = 0.5 * h
     h6 = h / 6.0
-    n_groups = X.shape[0] // {L}
+    n_groups = {groups or f'X.shape[0] // {L}'}
 {_indent(setup, 1)}
     row_end = row_begin
     S0 = SS.copy()

@@ -96,7 +96,7 @@ def plan_tasks(jobs: list, workers: int, complete: Collection[str] = ()) -> list
     for members in groups.values():
         cap = max(1, min(BATCH_RUNS, int(BATCH_BYTES // _run_bytes(members[0][1]))))
         if cap > 4:
-            cap -= cap % 4  # whole groups of lanes
+            cap -= cap % 4  # whole AVX2 vectors (four doubles) in a SIMD group, partial or not
         start = 0
         for size in task_sizes(len(members), cap, workers):
             tasks.append(members[start:start + size])
@@ -116,7 +116,7 @@ def task_sizes(n: int, cap: int, workers: int) -> list[int]:
     if not full:
         size = max(1, math.ceil(n / (2 * workers)))
         if size > 4:
-            size -= size % 4  # whole groups of lanes
+            size -= size % 4  # whole AVX2 vectors, as above
         return [min(size, n - start) for start in range(0, n, size)]
     rest = n - full * cap * workers
     parts = min(rest, workers)
