@@ -421,7 +421,7 @@ def main() -> None:
                   f"pair ratios; target < 1.0): **{ratio:.2f}** with the default rounding (fused multiply-adds, "
                   f"as the C loop compiles), **{ratio_separate:.2f}** with `simulation.fused_multiply_add: false`."]
     lines += ["", "Kernel columns: time inside the compiled calls; the last column adds drawing the "
-              "command and noise per chunk in NumPy (the noise alone is 500,000 Gaussian draws). "
+              "command and noise per chunk (the noise alone is 500,000 Gaussian draws, compiled: signals/normal_draws.py). "
               "The kernel time excludes the first touch of the output arrays (done just before the call; on "
               "this VM it sometimes costs ~2 ms per MiB), which the last column includes."]
     print("\n".join(lines[-8:]), flush=True)
