@@ -57,6 +57,9 @@ def test_the_tables_read_off_numpy_are_marsaglia_and_tsangs_256_level_ziggurat()
     assert ki[1] == 0
     assert np.all(np.abs(ki[2:] - x[1:-1] / x[2:] * 2.0 ** 52) <= 1.0)
     assert abs(ki[0] - r / x[0] * 2.0 ** 52) <= 1.0
+    # a guess that is off falls back to searching every rabs, and finds the same ki
+    probe = np.random.Generator(np.random.PCG64(0))
+    assert normal_draws._first_refused(probe, 7, 12345) == ki[7]
 
 
 def test_a_generator_other_than_pcg64_is_drawn_by_numpy():

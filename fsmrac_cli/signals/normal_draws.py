@@ -1,6 +1,6 @@
-"""Standard normal draws bit for bit those of ``numpy.random.Generator(PCG64).standard_normal``, in half
-the time: the roll-rate noise is half a million draws per 50 s run, a third of what a Monte Carlo run
-costs outside its kernel.
+"""Standard normal draws bit for bit those of ``numpy.random.Generator(PCG64).standard_normal``, in
+0.62-0.69x the time (measured in turn, docs/performance.md): the roll-rate noise is half a million
+draws per 50 s run, most of what a Monte Carlo run costs outside its kernel.
 
 NumPy draws a standard normal with the 256-level ziggurat of Marsaglia & Tsang (2000, J. Stat.
 Softw. 5(8)) on 64-bit words of PCG64 (O'Neill 2014: a 128-bit LCG, ``s <- M s + inc``, whose word
@@ -11,8 +11,8 @@ LCG inlined, on the same state, and leaves the generator exactly where NumPy wou
 The ziggurat's tables are not computed here but read off the installed NumPy itself
 (:func:`_tables`): a PCG64 state is set so that its next word is a chosen one, and what
 ``standard_normal`` makes of it gives ``wi`` (the word with ``rabs = 1`` returns ``wi[idx]``) and
-``ki`` (the first ``rabs`` whose word is not taken at once; found next to the value the widths
-imply). ``fi``, used only in the rare wedge test, is ``exp(-x^2/2)`` of the levels; it may differ
+``ki`` (the first ``rabs`` whose word is not taken at once: the widths' ratio or one more, two
+draws a level; 10-20 ms once per process). ``fi``, used only in the rare wedge test, is ``exp(-x^2/2)`` of the levels; it may differ
 from NumPy's by an ulp, so a wedge test closer than :data:`WEDGE_MARGIN` to its bound is handed to
 NumPy. A check draws :data:`CHECK_DRAWS` values both ways once per process; if they differ (another
 NumPy, another libm), every draw goes through NumPy, with one note.
@@ -35,6 +35,7 @@ from ..caches import njit
 MULTIPLIER = 0x2360ED051FC65DA44385DF649FCCF645
 _MASK128 = (1 << 128) - 1
 _MASK64 = (1 << 64) - 1
+_INVERSE = pow(MULTIPLIER, -1, 1 << 128)  # M^-1 mod 2^128: the state before a given one
 #: a wedge test whose two sides are closer than this is left to NumPy (``fi`` here is within an
 #: ulp of NumPy's, so the sides differ by a few 1e-16 at most)
 WEDGE_MARGIN = 1e-13
@@ -131,8 +132,10 @@ def _pcg_state(bit_generator) -> tuple[int, int]:
     return int(inner["state"]), int(inner["inc"])
 
 
-def _set_pcg_state(bit_generator, state: int, inc: int) -> None:
-    full = bit_generator.state
+def _set_pcg_state(bit_generator, state: int, inc: int, full: Optional[dict] = None) -> None:
+    """Set the LCG's state; ``full``: the generator's whole state dict to keep the rest of (its
+    buffered 32-bit half), else none is buffered."""
+    full = dict(full) if full is not None else {"bit_generator": "PCG64", "has_uint32": 0, "uinteger": 0}
     full["state"] = {"state": state, "inc": inc}
     bit_generator.state = full
 
@@ -142,7 +145,7 @@ def _draw_from_word(generator: np.random.Generator, word: int) -> tuple[float, b
     its high half 0, has that output), and whether that word alone made it."""
     inc = 1
     after = word
-    _set_pcg_state(generator.bit_generator, ((after - inc) * pow(MULTIPLIER, -1, 1 << 128)) & _MASK128, inc)
+    _set_pcg_state(generator.bit_generator, ((after - inc) * _INVERSE) & _MASK128, inc)
     value = float(generator.standard_normal())
     return value, _pcg_state(generator.bit_generator)[0] == after
 
@@ -157,9 +160,13 @@ def _first_refused(generator, level: int, guess: int) -> int:
     def taken(rabs: int) -> bool:
         return _draw_from_word(generator, _level_word(level, rabs))[1]
 
-    low, high = max(0, guess - 3), min(1 << 52, guess + 4)
-    if low > 0 and not taken(low - 1) or high < (1 << 52) and taken(high):
-        low, high = 0, 1 << 52  # the guess was off: search every rabs
+    # the widths' ratio gives ki or one less (every level here): two draws decide
+    if taken(guess):
+        if guess + 1 < (1 << 52) and not taken(guess + 1):
+            return guess + 1
+    elif guess == 0 or taken(guess - 1):
+        return guess
+    low, high = 0, 1 << 52  # the guess was off: search every rabs
     while low < high:  # least refused in [low, high]
         middle = (low + high) // 2
         if taken(middle):
@@ -201,7 +208,8 @@ def _fill_with(generator: np.random.Generator, out: np.ndarray, tables, margin: 
     """The draws into ``out`` with ``tables``; a wedge test within ``margin`` of its bound is NumPy's."""
     wi, ki, fi, tail_r = tables
     bit_generator = generator.bit_generator
-    state, inc = _pcg_state(bit_generator)
+    full = bit_generator.state
+    state, inc = int(full["state"]["state"]), int(full["state"]["inc"])
     words = np.array([state >> 64, state & _MASK64, inc >> 64, inc & _MASK64], dtype=np.uint64)
     begin = 0
     while True:
@@ -209,12 +217,12 @@ def _fill_with(generator: np.random.Generator, out: np.ndarray, tables, margin: 
         if begin == out.size:
             break
         # a wedge test too close to call with these tables: NumPy draws this one
-        _set_pcg_state(bit_generator, (int(words[0]) << 64) | int(words[1]), inc)
+        _set_pcg_state(bit_generator, (int(words[0]) << 64) | int(words[1]), inc, full)
         out[begin] = generator.standard_normal()
         after, _ = _pcg_state(bit_generator)
         words[0], words[1] = after >> 64, after & _MASK64
         begin += 1
-    _set_pcg_state(bit_generator, (int(words[0]) << 64) | int(words[1]), inc)
+    _set_pcg_state(bit_generator, (int(words[0]) << 64) | int(words[1]), inc, full)
 
 
 def fill_standard_normal(generator: np.random.Generator, out: np.ndarray) -> None:
