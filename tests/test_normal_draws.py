@@ -67,3 +67,12 @@ def test_a_generator_other_than_pcg64_is_drawn_by_numpy():
     out = np.empty(1000)
     fill_standard_normal(fast, out)
     assert np.array_equal(out, numpy_own.standard_normal(1000))
+
+
+def test_held_noise_reads_the_same_draws_as_numpys():
+    """fixed_rate noise read every third draw (sample time 3e-4 s, draws every 1e-4 s), in two cuts."""
+    from fsmrac_cli.signals.noise import NoiseModel
+
+    stream = NoiseModel(0.01, 5, True, "fixed_rate", 1e-4).stream(sample_time=3e-4)
+    values = np.concatenate([stream(400), stream(600)])
+    assert np.array_equal(values, 0.01 * generator(5, "noise").standard_normal(2998)[::3])

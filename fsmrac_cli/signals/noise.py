@@ -135,7 +135,9 @@ class HeldStream(Stream):
         else:
             index = np.floor(k * (self.sample_time / self.step) + 1e-9).astype(np.int64)
         # the draws cover indices [drawn, index[-1]]; index[0] >= drawn - 1 (the held one)
-        fresh = self.std * self.rng.standard_normal(int(index[-1]) + 1 - self.drawn)
+        fresh = np.empty(int(index[-1]) + 1 - self.drawn)
+        fill_standard_normal(self.rng, fresh)
+        np.multiply(fresh, self.std, out=fresh)  # std * rng.standard_normal(...), rounded alike
         values = np.concatenate([[self.last], fresh])
         out[:] = values[index - (self.drawn - 1)]
         if fresh.size:
