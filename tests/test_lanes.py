@@ -66,6 +66,22 @@ def test_a_partial_last_group_runs_on_simd_lanes_and_equals_each_run_alone(monke
         assert_same_run(single, in_batch)
 
 
+def test_gust_lookups_of_a_group_on_one_grid_and_of_a_group_on_two_grids_equal_the_runs_alone():
+    """Two groups: the first shares the gust table's grid and length (its lookups index once per
+    group and load contiguously), the second has one run on a coarser grid (its lookups gather, lane
+    by lane); every run equals the run alone."""
+    scenarios = _runs(2 * SIMD_LANES)
+    scenarios[SIMD_LANES + 3] = make(duration=3.0, noise={"seed": 99}, disturbance={"seed": 98, "grid": 0.02},
+                                     simulation=SEPARATE)
+    source = runner.run_data(prepare(scenarios[0])).compiled.source
+    simd = source[source.index(f"def kernel_{SIMD_LANES}("):]
+    flag = re.search(r"\n\s+(table_uniform_0_\d+) = True\n", simd).group(1)
+    assert simd.count(f"if {flag}:") == 2  # d(t + h/2) and d(t + h) of every step
+    batch = simulate_batch([prepare(s) for s in scenarios])
+    for scenario, in_batch in zip(scenarios, batch):
+        assert_same_run(simulate(scenario), in_batch)
+
+
 def test_simd_lanes_across_chunk_boundaries_equal_the_run_alone(monkeypatch):
     """Chunks of 777 samples (the lanes' states go back to the arrays and return at odd places)."""
     scenarios = _runs(SIMD_LANES, diverging=(3,))
@@ -126,7 +142,8 @@ def test_the_branch_free_row_lookup_equals_table_value_bit_for_bit():
     for which, row, n in ((0, 1, 37), (1, 2, 1), (0, 0, 0)):
         for t in np.concatenate([rng.uniform(0.0, 0.6, 200), [0.0, 35 * step, 36 * step, 36.5 * step, 10.0]]):
             expected = scope["table_value"](t, tables[which, row].copy(), n, step)
-            assert scope["table_value_row"](t, tables, which, row, n, step) == expected, (which, n, t)
+            lane_innermost = np.ascontiguousarray(tables.transpose(0, 2, 1))
+            assert scope["table_value_row"](t, lane_innermost, which, row, n, step) == expected, (which, n, t)
 
 
 def test_a_simd_kernel_that_does_not_compile_falls_back_to_runs_one_after_another(monkeypatch, capsys):

@@ -25,6 +25,7 @@ from ..plant import ACTUATORS, PLANTS, ActuatorModel, PlantModel
 from ..signals import COMMANDS, DISTURBANCES, NOISES, Command, ExternalDisturbance, NoiseModel
 from ..simulation import engine
 from ..simulation.delay import delay_steps, sensor_block
+from ..simulation.lanes import SIMD_LANES
 from ..simulation.metrics import ACCUMULATORS, metrics_from
 from ..simulation.standard import LimitsBlock, MetricsBlock
 from .design import design_law
@@ -311,7 +312,7 @@ def _call(comp, n_begin, n_end, n_final, h, m, decimate, first_sample, row, X, P
     """Groups of the widest lane count (the vectorised kernel, simulation/lanes.py), its last group
     partial if it holds PARTIAL_GROUP_RUNS runs or more, else the rest one by one through kernel_1:
     the same arithmetic per run. The inputs split along the run axis are copied to contiguous arrays,
-    so each kernel compiles one signature only."""
+    so each kernel compiles one signature only; the SIMD kernel's tables are transposed (lanes.py)."""
     n_runs = X.shape[0]
     wide = max(comp.kernels)
     rest = n_runs % wide
@@ -326,6 +327,8 @@ def _call(comp, n_begin, n_end, n_final, h, m, decimate, first_sample, row, X, P
         tab, tabn, draws = ((TAB, TABN, stream) if whole else
                             (np.ascontiguousarray(TAB[:, part]), np.ascontiguousarray(TABN[:, part]),
                              np.ascontiguousarray(stream[:, part])))
+        if lanes == SIMD_LANES:  # the SIMD kernel reads its tables lane-innermost, TAB[which, point, run]
+            tab = np.ascontiguousarray(TAB[:, part].transpose(0, 2, 1))
         args = (n_begin, n_end, n_final, h, m, decimate, first_sample, row,
                 X[part], P[part], VS[part], VSO, SP, SI, SV, SVO, SS, SSO, tab, tabn, command,
                 draws, record[part], wrecord[part], stop[part], reason[part], rows[part])

@@ -34,28 +34,76 @@ tests/test_lanes.py checks the identity, with divergences inside a group and acr
 
 from __future__ import annotations
 
+import re
+
 from .generator import (INTEGRATORS, Layout, Renderer, load_lines, ordered_bounds, record_lines, shared_lines,
                         shared_slot_code, shared_state_lines, slot_code, store_lines, stream_lines)
 from .lane_rewrite import LaneProgram
 from .skeleton import _indent, loop_source
 
-#: generator.HELPERS' table_value on row ``row`` of table ``which`` of TAB, read in place (a row view
-#: per lookup would cost two reference-count calls), written without branches so that the lookups of a
+#: generator.HELPERS' table_value for run ``row`` of table ``which``. The SIMD kernel's tables are
+#: lane-innermost, ``TAB[which, point, run]`` (the runner transposes them), read in place (a view per
+#: lookup would cost two reference-count calls), written without branches so that the lookups of a
 #: lane loop vectorise (gathers and selects): where table_value interpolates, the same expression on
 #: the same index; where it holds the end or the table is empty, that value (tests/test_lanes.py
 #: compares the two bit for bit, at the ends and on an empty table)
 ROW_HELPERS = '''
 @njit(cache=True, inline="always")
 def table_value_row(t, tables, which, row, n, step):
-    """table_value(t, tables[which, row], n, step), branch-free."""
+    """table_value(t, tables[which, :, row], n, step), branch-free."""
     x = t / step
     i = int(x)
     k = max(0, min(i, n - 2))
     k1 = min(k + 1, max(n - 1, 0))      # k + 1 wherever it is used; never past the table
-    inside = tables[which, row, k] + (x - k) * (tables[which, row, k1] - tables[which, row, k])
-    held = tables[which, row, max(n - 1, 0)]
+    inside = tables[which, k, row] + (x - k) * (tables[which, k1, row] - tables[which, k, row])
+    held = tables[which, max(n - 1, 0), row]
     return 0.0 if n == 0 else (held if i >= n - 1 else inside)
 '''
+
+#: a lane loop that is one table lookup into a lane's slot (as the rewrite emits a helper call)
+_LOOKUP_LOOP = re.compile(
+    r"^(?P<ind> *)for l in range\(n_lanes\):\n(?P=ind)    LV\[(?P<target>\d+) \+ l\] = table_value_row\("
+    r"(?P<t>[^\n]*), TAB, (?P<which>\d+), base \+ l, TABN\[(?P=which), base \+ l\], LV\[(?P<step>\d+) \+ l\]\)\n",
+    re.M)
+
+
+def uniform_lookups(code: str, flags: dict) -> str:
+    """``code`` with each lane loop that is one table lookup given a second form for a group whose
+    lanes share the table's length and step (a seed sweep's do): the index is then the same for
+    every lane, computed once before the loop, and the loads are contiguous across the lanes instead
+    of gathers (measured on the challenge's SIMD kernel: 1.63 -> 1.42 ms a run). The same operations
+    as table_value_row on the same values, so a run rounds alike either way. ``flags`` collects
+    ``(which, step slot) -> flag name``; :func:`uniform_flag_lines` sets them per group."""
+    def both(m: re.Match) -> str:
+        which, step, target, ind = m["which"], m["step"], m["target"], m["ind"]
+        flag = flags.setdefault((which, step), f"table_uniform_{which}_{step}")
+
+        def lanes_set(value: str) -> list[str]:
+            return ["    for l in range(n_lanes):", f"        LV[{target} + l] = {value}"]
+
+        original = [line[len(ind):] for line in m[0].rstrip("\n").split("\n")]
+        lines = [f"if {flag}:",
+                 f"    tx_ = ({m['t']}) / LV[{step}]", "    ti_ = int(tx_)", f"    tn_ = TABN[{which}, base]",
+                 "    tk_ = max(0, min(ti_, tn_ - 2))", "    tk1_ = min(tk_ + 1, max(tn_ - 1, 0))",
+                 "    tf_ = tx_ - tk_",
+                 "    if tn_ == 0:", *("    " + x for x in lanes_set("0.0")),
+                 "    elif ti_ >= tn_ - 1:", *("    " + x for x in lanes_set(f"TAB[{which}, max(tn_ - 1, 0), base + l]")),
+                 "    else:", "        for l in range(n_lanes):", f"            ta_ = TAB[{which}, tk_, base + l]",
+                 f"            LV[{target} + l] = ta_ + tf_ * (TAB[{which}, tk1_, base + l] - ta_)",
+                 "else:", *("    " + x for x in original)]
+        return "".join(ind + x + "\n" for x in lines)
+    return _LOOKUP_LOOP.sub(both, code)
+
+
+def uniform_flag_lines(flags: dict) -> list[str]:
+    """Source setting each flag of :func:`uniform_lookups` once per group, after its loads: True when
+    every lane of the group has the table's length and step of lane 0."""
+    lines = []
+    for (which, step), flag in flags.items():
+        lines += [f"{flag} = True", "for l in range(1, n_lanes):",
+                  f"    if LV[{step} + l] != LV[{step}] or TABN[{which}, base + l] != TABN[{which}, base]:",
+                  f"        {flag} = False"]
+    return lines
 
 #: runs per group of the vectorised batch kernel: four AVX2 vectors of four doubles per statement
 SIMD_LANES = 16
@@ -120,7 +168,8 @@ def soa_kernel(lay: Layout, integrator: str, L: int = SIMD_LANES) -> str:
         "store": program.add("if alive__0:" + nl + _indent(nl.join(_store_all(lay)), 1)),
     }
     program.finish()
-    code = {name: program.emit(i) for name, i in seg.items()}
+    flags: dict = {}
+    code = {name: uniform_lookups(program.emit(i), flags) for name, i in seg.items()}
 
     def shared_slot(name: str) -> str:
         return shared_slot_code(lay, rd, name)
@@ -144,7 +193,7 @@ def soa_kernel(lay: Layout, integrator: str, L: int = SIMD_LANES) -> str:
         doc=f"""Advance instants n_begin <= n < n_end of the runs not stopped, in groups of {L} runs in
     lockstep (the last group may hold fewer), structure of arrays (fsmrac_cli.simulation.lanes).
     Returns the next record row.""",
-        setup=nl.join(shared + arrays), load=nl.join(group_start + [code["load"]]), any_alive="AL.any()",
+        setup=nl.join(shared + arrays), load=nl.join(group_start + [code["load"]] + uniform_flag_lines(flags)), any_alive="AL.any()",
         groups=f"(X.shape[0] + {L - 1}) // {L}",
         shared_state=nl.join(shared_state), shared_setup=shared_slot("shared_setup"), run_setup=code["run_setup"],
         shared_sample=shared_slot("shared_sample"), sample=code["sample"], instant=code["instant"],
