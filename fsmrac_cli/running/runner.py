@@ -325,10 +325,9 @@ def _call(comp, n_begin, n_end, n_final, h, m, decimate, first_sample, row, X, P
         SS[:] = shared0
         whole = part.stop - part.start == n_runs
         tab, tabn, draws = ((TAB, TABN, stream) if whole else
-                            (np.ascontiguousarray(TAB[:, part]), np.ascontiguousarray(TABN[:, part]),
-                             np.ascontiguousarray(stream[:, part])))
-        if lanes == SIMD_LANES:  # the SIMD kernel reads its tables lane-innermost, TAB[which, point, run]
-            tab = np.ascontiguousarray(TAB[:, part].transpose(0, 2, 1))
+                            (TAB[:, part], np.ascontiguousarray(TABN[:, part]), np.ascontiguousarray(stream[:, part])))
+        # one contiguous copy: the SIMD kernel reads its tables lane-innermost, TAB[which, point, run]
+        tab = np.ascontiguousarray(tab.transpose(0, 2, 1) if lanes == SIMD_LANES else tab)
         args = (n_begin, n_end, n_final, h, m, decimate, first_sample, row,
                 X[part], P[part], VS[part], VSO, SP, SI, SV, SVO, SS, SSO, tab, tabn, command,
                 draws, record[part], wrecord[part], stop[part], reason[part], rows[part])

@@ -49,15 +49,34 @@ from .skeleton import _indent, loop_source
 #: compares the two bit for bit, at the ends and on an empty table)
 ROW_HELPERS = '''
 @njit(cache=True, inline="always")
-def table_value_row(t, tables, which, row, n, step):
-    """table_value(t, tables[which, :, row], n, step), branch-free."""
+def table_index(t, n, step):
+    """Where t falls in a table of n points spaced step: (x, i, k, k1) as table_value finds them."""
     x = t / step
     i = int(x)
     k = max(0, min(i, n - 2))
     k1 = min(k + 1, max(n - 1, 0))      # k + 1 wherever it is used; never past the table
-    inside = tables[which, k, row] + (x - k) * (tables[which, k1, row] - tables[which, k, row])
+    return x, i, k, k1
+
+
+@njit(cache=True, inline="always")
+def table_inside(tables, which, row, x, k, k1):
+    """The interpolation between points k and k1 of run row's table (x inside the table)."""
+    return tables[which, k, row] + (x - k) * (tables[which, k1, row] - tables[which, k, row])
+
+
+@njit(cache=True, inline="always")
+def table_point(tables, which, row, n, x, i, k, k1):
+    """table_value's value for run row at the place table_index found."""
+    inside = table_inside(tables, which, row, x, k, k1)
     held = tables[which, max(n - 1, 0), row]
     return 0.0 if n == 0 else (held if i >= n - 1 else inside)
+
+
+@njit(cache=True, inline="always")
+def table_value_row(t, tables, which, row, n, step):
+    """table_value(t, tables[which, :, row], n, step), branch-free."""
+    x, i, k, k1 = table_index(t, n, step)
+    return table_point(tables, which, row, n, x, i, k, k1)
 '''
 
 #: a lane loop that is one table lookup into a lane's slot (as the rewrite emits a helper call)
@@ -71,25 +90,22 @@ def uniform_lookups(code: str, flags: dict) -> str:
     """``code`` with each lane loop that is one table lookup given a second form for a group whose
     lanes share the table's length and step (a seed sweep's do): the index is then the same for
     every lane, computed once before the loop, and the loads are contiguous across the lanes instead
-    of gathers (measured on the challenge's SIMD kernel: 1.63 -> 1.42 ms a run). The same operations
-    as table_value_row on the same values, so a run rounds alike either way. ``flags`` collects
-    ``(which, step slot) -> flag name``; :func:`uniform_flag_lines` sets them per group."""
+    of gathers (measured on the challenge's SIMD kernel: 1.63 -> 1.42 ms a run). The same helpers
+    as table_value_row (table_index once, then table_inside or table_point per lane) on the same
+    values, so a run rounds alike either way. ``flags`` collects ``(which, step slot) -> flag
+    name``; :func:`uniform_flag_lines` sets them per group."""
     def both(m: re.Match) -> str:
         which, step, target, ind = m["which"], m["step"], m["target"], m["ind"]
         flag = flags.setdefault((which, step), f"table_uniform_{which}_{step}")
-
-        def lanes_set(value: str) -> list[str]:
-            return ["    for l in range(n_lanes):", f"        LV[{target} + l] = {value}"]
-
         original = [line[len(ind):] for line in m[0].rstrip("\n").split("\n")]
-        lines = [f"if {flag}:",
-                 f"    tx_ = ({m['t']}) / LV[{step}]", "    ti_ = int(tx_)", f"    tn_ = TABN[{which}, base]",
-                 "    tk_ = max(0, min(ti_, tn_ - 2))", "    tk1_ = min(tk_ + 1, max(tn_ - 1, 0))",
-                 "    tf_ = tx_ - tk_",
-                 "    if tn_ == 0:", *("    " + x for x in lanes_set("0.0")),
-                 "    elif ti_ >= tn_ - 1:", *("    " + x for x in lanes_set(f"TAB[{which}, max(tn_ - 1, 0), base + l]")),
-                 "    else:", "        for l in range(n_lanes):", f"            ta_ = TAB[{which}, tk_, base + l]",
-                 f"            LV[{target} + l] = ta_ + tf_ * (TAB[{which}, tk1_, base + l] - ta_)",
+        lines = [f"if {flag}:", f"    tn_ = TABN[{which}, base]",
+                 f"    tx_, ti_, tk_, tk1_ = table_index({m['t']}, tn_, LV[{step}])",
+                 "    if tn_ == 0 or ti_ >= tn_ - 1:  # the table's end, held (or an empty table)",
+                 "        for l in range(n_lanes):",
+                 f"            LV[{target} + l] = table_point(TAB, {which}, base + l, tn_, tx_, ti_, tk_, tk1_)",
+                 "    else:",
+                 "        for l in range(n_lanes):",
+                 f"            LV[{target} + l] = table_inside(TAB, {which}, base + l, tx_, tk_, tk1_)",
                  "else:", *("    " + x for x in original)]
         return "".join(ind + x + "\n" for x in lines)
     return _LOOKUP_LOOP.sub(both, code)
