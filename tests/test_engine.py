@@ -126,22 +126,6 @@ def test_batch_equals_alone_bit_for_bit_with_a_run_diverging_inside():
     assert batch[2].divergence_reason.startswith("|aileron|")
 
 
-def test_interleaved_lanes_equal_alone_bit_for_bit(monkeypatch, tmp_path):
-    """The generator renders lanes in lockstep (one group of four, two runs alone) with per-lane
-    guards; shipped modules use one lane only (generator.LANES), this keeps the form exact."""
-    scenarios = _six_runs_one_diverging()
-    alone = [simulate(s) for s in scenarios]
-    monkeypatch.setattr(generator, "LANES", (1, 4))
-    monkeypatch.setattr(engine, "LANES", (1, 4))
-    monkeypatch.setattr(engine, "_COMPILED", {})
-    monkeypatch.setenv("FSMRAC_KERNEL_CACHE", str(tmp_path))
-    batch = simulate_batch([prepare(s) for s in scenarios])
-    assert "def kernel_4(" in next(tmp_path.glob("fsmrac_kernel_*.py")).read_text()
-    assert [r.status for r in batch] == ["ok", "ok", "diverged", "ok", "ok", "ok"]
-    for alone_run, in_batch in zip(alone, batch):
-        assert_same_run(alone_run, in_batch)
-
-
 def test_batch_refuses_mixed_structures():
     with pytest.raises(ValueError, match="differ in structure"):
         simulate_batch([prepare(make()), prepare(make(controller={"kind": "mfc"}))])

@@ -44,7 +44,7 @@ import sys
 from dataclasses import dataclass
 from pathlib import Path
 
-from .generator import (ENGINE_SIGNALS, ENGINE_WIRES, FASTMATH, INTEGRATORS, LANES, Flat, Layout,  # noqa: F401
+from .generator import (ENGINE_SIGNALS, ENGINE_WIRES, FASTMATH, INTEGRATORS, Flat, Layout,  # noqa: F401
                         Renderer, TemplateError, bound_texts, flatten, generate, structure_key)
 
 from .lanes import SIMD_LANES, soa_kernel
@@ -152,11 +152,11 @@ def compiled_for(flat: list[Flat], integrator: str = "rk4", fused: bool = True) 
     if hit is not None:
         return hit
     lay = Layout.of(flat)
-    lanes, simd = LANES, ""
+    lanes, simd = (1,), ""
     if not fused:
         try:
             simd = soa_kernel(lay, integrator)
-            lanes = LANES + (SIMD_LANES,)
+            lanes = (1, SIMD_LANES)
         except TemplateError:  # a template the rewrite cannot put in lane loops: kernel_1 for batches
             pass
     source = generate(lay, integrator, fused, simd)

@@ -11,7 +11,7 @@ from dataclasses import dataclass, field
 from typing import Optional
 
 from .blocks import SLOTS, Block, Signal
-from .skeleton import _indent, loop_source
+from .skeleton import loop_source
 
 #: fastmath flags of the generated kernel (``simulation.fused_multiply_add: true``, the default): FMA
 #: contraction only. LLVM decides it per basic block and by context (how many uses a product has,
@@ -224,16 +224,6 @@ class Renderer:
         return text.replace("\0", "{").replace("\1", "}")
 
 
-#: lane counts a module is generated for: a run alone uses 1; a batch runs groups of LANES[-1].
-#: Only 1: the runs of a batch go one after the other through the scalar kernel. The interleaved
-#: 4-lane kernel (statement by statement across the lanes, never vectorised by LLVM) measured
-#: 0.83-1.08x the throughput of runs alone (issue 18) while doubling the compile time of every
-#: structure that ran a batch and adding a signature per array layout; the generator still
-#: renders any L (tests/test_kernel.py), for a vectorised kernel to come.
-LANES = (1,)
-
-
-
 # ---------------------------------------------------------------------------
 # integrators of the continuous states (uc held over the step)
 # ---------------------------------------------------------------------------
@@ -275,8 +265,7 @@ INTEGRATORS = {"rk4": _rk4_step, "euler": _euler_step}
 # the generated kernel
 # ---------------------------------------------------------------------------
 def generate(lay: Layout, integrator: str = "rk4", fused: bool = True, extra_kernels: str = "") -> str:
-    """Source of the kernel module for this layout: ``kernel_<L>`` for every L in :data:`LANES`,
-    the continuous states advanced by ``integrator`` (a key of :data:`INTEGRATORS`), compiled with
+    """Source of the kernel module for this layout: ``kernel_1``, the continuous states advanced by ``integrator`` (a key of :data:`INTEGRATORS`), compiled with
     :data:`FASTMATH` if ``fused`` else :data:`FASTMATH_SEPARATE`; ``extra_kernels``: source appended
     (the SIMD batch kernel)."""
     if integrator not in INTEGRATORS:
@@ -290,7 +279,7 @@ def generate(lay: Layout, integrator: str = "rk4", fused: bool = True, extra_ker
               "import math\n\nimport numpy as np\nfrom numba import njit\n\n"
               f"FASTMATH = set({sorted(FASTMATH if fused else FASTMATH_SEPARATE)!r})\n")
     extra = "".join(dict.fromkeys(f.block.helpers() for f in lay.flat if f.block.helpers()))
-    source = header + HELPERS + extra + "".join(_kernel(lay, lanes, integrator) for lanes in LANES) + extra_kernels
+    source = header + HELPERS + extra + _kernel(lay, integrator) + extra_kernels
     # drop the blank lines empty slots leave
     return "\n".join(line for line in source.split("\n") if line.strip()) + "\n"
 
@@ -385,52 +374,28 @@ def record_lines(lay: Layout, rd: Renderer, l: int) -> list[str]:
     return rec
 
 
-def _kernel(lay: Layout, L: int, integrator: str) -> str:
+def _kernel(lay: Layout, integrator: str) -> str:
+    """``kernel_1``: a run alone, and the runs of a batch one after another (the vectorised batch
+    kernel is simulation/lanes.py). A run that stops ends the step loop before its next step, so
+    no statement needs a guard."""
     rd = Renderer(lay)
-    lanes = range(L)
     nl = "\n"
 
-    def guarded(l: int, body: str) -> str:
-        """``body`` for lane ``l`` while its run is going. A run alone (L = 1) is always going where
-        a guard stands (a run that stops ends the loop before the next step), so it has none."""
-        if not body:
-            return ""
-        return body if L == 1 else f"if alive__{l}:{nl}" + _indent(body, 1)
-
-    def shared_slot(name: str) -> str:
-        return shared_slot_code(lay, rd, name)
-
-    def each(name: str, guard: bool) -> str:
-        parts = []
-        for l in lanes:
-            body = slot_code(lay, rd, name, l)
-            if body:
-                parts.append(guarded(l, body) if guard else body)
-        return nl.join(parts)
-
-    def per_lane(lines_of) -> str:
-        return nl.join(line for l in lanes for line in lines_of(l))
-
-    load = per_lane(lambda l: load_lines(lay, l, L))
-    store = per_lane(lambda l: store_lines(lay, l))
-    shared = shared_lines(lay)
-    shared_state = shared_state_lines(lay)
-    sample = nl.join(guarded(l, nl.join(stream_lines(lay, l) + [slot_code(lay, rd, "sample", l)])) for l in lanes)
-    any_alive = " or ".join(f"alive__{l}" for l in lanes)
-
-    rk4 = INTEGRATORS[integrator](lay, rd, lanes)
-    check = nl.join(guarded(l, check_chain(lay, rd, l)) for l in lanes)
-    record = per_lane(lambda l: [guarded(l, nl.join(record_lines(lay, rd, l)))])
+    def slot(name: str) -> str:
+        return slot_code(lay, rd, name, 0)
 
     return loop_source(
-        L, decorator="@njit(cache=True, fastmath=FASTMATH)",
-        doc=f"""Advance instants n_begin <= n < n_end of the runs not stopped, {L} in lockstep per group
-    (n_begin a multiple of m; the number of runs a multiple of {L}). Returns the next record row.""",
-        setup=nl.join(shared), load=load, any_alive=f"({any_alive})", shared_state=nl.join(shared_state),
-        shared_setup=shared_slot("shared_setup"), run_setup=each("run_setup", False), shared_sample=shared_slot("shared_sample"),
-        sample=sample, instant=nl.join([each("instant", False), each("accumulate", True)]), record=record,
-        step=nl.join([each("step_pre", False), rk4, each("step_post", False)]), check=check,
-        shared_sample_end=shared_slot("shared_sample_end"), shared_step=shared_slot("shared_step"), store=store)
+        1, decorator="@njit(cache=True, fastmath=FASTMATH)",
+        doc="""Advance instants n_begin <= n < n_end of the runs not stopped, one run after another
+    (n_begin a multiple of m). Returns the next record row.""",
+        setup=nl.join(shared_lines(lay)), load=nl.join(load_lines(lay, 0, 1)), any_alive="(alive__0)",
+        shared_state=nl.join(shared_state_lines(lay)), shared_setup=shared_slot_code(lay, rd, "shared_setup"),
+        run_setup=slot("run_setup"), shared_sample=shared_slot_code(lay, rd, "shared_sample"),
+        sample=nl.join(stream_lines(lay, 0) + [slot("sample")]),
+        instant=nl.join([slot("instant"), slot("accumulate")]), record=nl.join(record_lines(lay, rd, 0)),
+        step=nl.join([slot("step_pre"), INTEGRATORS[integrator](lay, rd, [0]), slot("step_post")]),
+        check=check_chain(lay, rd, 0), shared_sample_end=shared_slot_code(lay, rd, "shared_sample_end"),
+        shared_step=shared_slot_code(lay, rd, "shared_step"), store=nl.join(store_lines(lay, 0)))
 
 
 def bound_texts(lay: Layout) -> list[str]:
