@@ -163,3 +163,32 @@ def test_a_simd_kernel_that_does_not_compile_falls_back_to_runs_one_after_anothe
     assert "does not compile (TypingError); its batches run one run after another" in capsys.readouterr().err
     for scenario, in_batch in zip(scenarios[:3], batch):
         assert_same_run(simulate(scenario), in_batch)
+
+
+SOURCE_HASH = """
+import hashlib, sys
+from fsmrac_cli.config import load_scenario
+from fsmrac_cli.running import prepare
+from fsmrac_cli.simulation import generator
+from fsmrac_cli.simulation.lanes import soa_kernel
+for path in sys.argv[1:]:
+    scenario = load_scenario(path, ["simulation.fused_multiply_add=false"])
+    layout = generator.Layout.of(generator.flatten(prepare(scenario).blocks()))
+    print(hashlib.sha256(soa_kernel(layout, scenario.simulation.integrator).encode()).hexdigest())
+"""
+
+
+def test_the_simd_kernel_source_is_the_same_in_every_process():
+    """Its LV slots were numbered in a set's order, which follows the per-process string hash: each
+    process then wrote and compiled its own module of the same structure (the lane-loop laws'
+    temporaries: concurrent learning, GP, the optimal control modification)."""
+    import os
+    import subprocess
+    import sys
+
+    from conftest import CONFIGS
+
+    paths = [str(CONFIGS / "laws" / f"{name}.yaml") for name in ("chowdhary_cl", "gp", "mrac_ocm")]
+    seen = [subprocess.run([sys.executable, "-c", SOURCE_HASH, *paths], capture_output=True, text=True, check=True,
+                           env={**os.environ, "PYTHONHASHSEED": seed}).stdout.split() for seed in ("1", "2")]
+    assert len(seen[0]) == 3 and seen[0] == seen[1]

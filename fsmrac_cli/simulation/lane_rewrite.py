@@ -36,6 +36,12 @@ def _names(node: ast.AST) -> set[str]:
     return {n.id for n in ast.walk(node) if isinstance(n, ast.Name)}
 
 
+def _names_in_order(node: ast.AST) -> list[str]:
+    """The names of ``node`` in the order they appear, once each: slots numbered in this order give
+    the same source in every process (a set's order follows the string hash, random per process)."""
+    return list(dict.fromkeys(n.id for n in ast.walk(node) if isinstance(n, ast.Name)))
+
+
 def _assigned(node: ast.AST) -> set[str]:
     """Names a statement binds anywhere inside it (targets, loop variables)."""
     out: set[str] = set()
@@ -156,7 +162,7 @@ class LaneProgram:
         where: dict[str, set[int]] = {}
         for group in self.groups:
             for stmt in group.stmts:
-                for name in _names(stmt):
+                for name in _names_in_order(stmt):
                     if self._per_run_name(name):
                         where.setdefault(name, set()).add(group.index)
         self._assignments = [n for g in self.groups for st in g.stmts for n in ast.walk(st)
