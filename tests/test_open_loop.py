@@ -2,6 +2,7 @@
 
 import json
 import math
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -90,31 +91,61 @@ def test_chowdhary_johnson_escapes_too():
     assert result.behaviour == "escape" and result.escape_time == pytest.approx(8.109, abs=2e-3)
 
 
-def test_a_damped_model_comes_to_rest_and_the_linearisation_is_exact_for_it():
-    @njit
-    def damped(p, phi, w):
-        return -w[0] * phi - w[1] * p
+def _model(terms, weights):
+    """The compiled model of a wing-rock term list (as a plant would give it)."""
+    return wing_rock_evaluation(SimpleNamespace(terms=terms, weights=weights))
 
-    result = open_loop(damped, np.array([4.0, 2.0]), 0.1, step=1e-3, horizon=100.0)
+
+def test_a_damped_model_comes_to_rest_and_the_linearisation_is_exact_for_it():
+    damped, weights = _model(["phi", "p"], [-4.0, -2.0])
+    result = open_loop(damped, weights, 0.1, step=1e-3, horizon=100.0)
     assert result.behaviour == "equilibrium"
     assert abs(result.equilibrium_roll_angle) < 1e-9
-    origin = origin_linearisation(damped, np.array([4.0, 2.0]))
+    origin = origin_linearisation(damped, weights)
     assert origin["stiffness"] == pytest.approx(-4.0) and origin["damping"] == pytest.approx(-2.0)
     np.testing.assert_allclose(sorted(e.imag for e in origin["eigenvalues"]), [-math.sqrt(3), math.sqrt(3)])
 
 
 def test_a_neutral_oscillator_is_a_limit_cycle_of_known_period_and_an_unsettled_one_is_undetermined():
-    @njit
-    def spring(p, phi, w):
-        return -w[0] * phi
-
-    result = open_loop(spring, np.array([4.0]), 0.3, step=1e-3, horizon=100.0)
+    spring, weights = _model(["phi"], [-4.0])
+    result = open_loop(spring, weights, 0.3, step=1e-3, horizon=100.0)
     assert result.behaviour == "limit_cycle"
     assert result.period == pytest.approx(math.pi, rel=1e-8)
     assert result.amplitude_roll_angle == pytest.approx(0.3, rel=1e-6)
     assert result.amplitude_roll_rate == pytest.approx(0.6, rel=1e-6)
-    slow = open_loop(elzebda, ELZEBDA, 0.1, horizon=200.0)
+    slow = open_loop(*wing_rock_evaluation(_plant("elzebda_nayfeh_mook_25")), 0.1, horizon=200.0)
     assert slow.behaviour == "undetermined" and slow.end_time == pytest.approx(200.0)
+
+
+def test_only_a_compiled_plant_model_is_integrated():
+    with pytest.raises(TypeError, match=r"open_loop integrates a model of wing_rock_evaluation\(plant\) only"):
+        open_loop(elzebda, ELZEBDA, 0.1)
+
+
+PROBE = """
+import json
+from types import SimpleNamespace
+from fsmrac_cli.analysis import open_loop as ol
+f, w = ol.wing_rock_evaluation(SimpleNamespace(terms=["phi"], weights=[-4.0]))
+result = ol.open_loop(f, w, 0.3, horizon=100.0)
+integrate = ol._INTEGRATE[f]
+print(json.dumps({"period": result.period, "hits": sum(integrate.stats.cache_hits.values())}))
+"""
+
+
+def test_the_integrator_of_a_term_list_is_compiled_once_and_loaded_by_later_processes(tmp_path):
+    """It took the moment as an argument, a type new in every process: numba compiled it in every
+    process (1.1-1.6 s) and added an entry to its cache's index each time."""
+    import os
+    import subprocess
+    import sys
+
+    env = {**os.environ, "FSMRAC_KERNEL_CACHE": str(tmp_path)}
+    runs = [json.loads(subprocess.run([sys.executable, "-c", PROBE], env=env, capture_output=True, text=True,
+                                      check=True).stdout) for _ in range(2)]
+    assert runs[0]["hits"] == 0 and runs[1]["hits"] == 1
+    assert runs[0]["period"] == runs[1]["period"] == pytest.approx(math.pi, rel=1e-8)
+    assert len(list(tmp_path.glob("fsmrac_open_loop_*.py"))) == 1
 
 
 def test_analysis_states_where_its_initial_state_comes_from():

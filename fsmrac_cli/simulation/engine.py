@@ -162,21 +162,29 @@ def compiled_for(flat: list[Flat], integrator: str = "rk4", fused: bool = True) 
     source = generate(lay, integrator, fused, simd)
     modules = {type(f.block).__module__ for f in flat}
     digest = hashlib.sha256((component_sources_hash(modules) + source).encode()).hexdigest()
+    module, path = load_generated(source, digest)
+    result = Compiled(lay, source, digest, {n: getattr(module, f"kernel_{n}") for n in lanes}, path,
+                      bound_texts(lay))
+    _COMPILED[key] = result
+    return result
+
+
+def load_generated(source: str, digest: str, prefix: str = "fsmrac_kernel"):
+    """``(module, path)``: ``source`` written once as ``<prefix>_<digest[:24]>.py`` in :func:`cache_dir`
+    (atomically) and imported once per process. A module-level ``@njit(cache=True)`` function of it
+    is cached by numba on disk like any other; ``digest`` must cover everything its code depends on."""
     directory = cache_dir()
     directory.mkdir(parents=True, exist_ok=True)
-    path = directory / f"fsmrac_kernel_{digest[:24]}.py"
+    name = f"{prefix}_{digest[:24]}"
+    path = directory / f"{name}.py"
     if not path.exists():
         tmp = directory / f".{path.name}.{os.getpid()}.tmp"
         tmp.write_text(source)
         os.replace(tmp, path)
-    name = f"fsmrac_kernel_{digest[:24]}"
     module = sys.modules.get(name)
     if module is None:
         spec = importlib.util.spec_from_file_location(name, path)
         module = importlib.util.module_from_spec(spec)
         sys.modules[name] = module
         spec.loader.exec_module(module)
-    result = Compiled(lay, source, digest, {n: getattr(module, f"kernel_{n}") for n in lanes}, path,
-                      bound_texts(lay))
-    _COMPILED[key] = result
-    return result
+    return module, path
