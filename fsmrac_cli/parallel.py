@@ -10,15 +10,16 @@ from typing import Optional
 
 
 def warm_kernel(samples: Optional[list[dict]] = None) -> None:
-    """Compile (or load from numba's cache) the kernels: the default FS-MRAC loop, and for each
-    scenario dict in ``samples`` its loop alone and in a batch (a tiny run of SIMD_LANES + 1 copies:
+    """Compile (or load from numba's cache) the kernels: without ``samples`` the default FS-MRAC
+    loop; for each scenario dict in ``samples`` its loop alone and in a batch (a tiny run of SIMD_LANES + 1 copies:
     one group on the SIMD batch kernel where the scenario has one, and one run through kernel_1)."""
     from .config import scenario_from_dict
     from .running import prepare, simulate, simulate_batch
     from .simulation.lanes import SIMD_LANES
 
-    simulate(scenario_from_dict({"name": "warm", "duration": 0.01, "controller": {"kind": "fsmrac"},
-                                 "disturbance": {"kind": "filtered_gust"}}))
+    if not samples:
+        simulate(scenario_from_dict({"name": "warm", "duration": 0.01, "controller": {"kind": "fsmrac"},
+                                     "disturbance": {"kind": "filtered_gust"}}))
     for data in samples or []:
         try:
             tiny = {**data, "duration": 10 * float(data.get("plant_step", 1e-4)),
@@ -58,15 +59,18 @@ def die_with_parent(parent_pid: int) -> None:
         threading.Thread(target=watch, name="fsmrac-parent-watch", daemon=True).start()
 
 
-def worker_init(parent_pid: Optional[int] = None) -> None:
+def worker_init(parent_pid: Optional[int] = None, forked: bool = False) -> None:
     """Pool workers die with their parent, leave Ctrl-C to it (it cancels what has not
-    started and lets running runs finish their atomic writes), then load the kernel."""
+    started and lets running runs finish their atomic writes), then load the kernel: a forked
+    worker has the parent's loaded kernels already (a second load cost each worker 0.1-0.4 s of
+    a sweep's start)."""
     import signal
 
     if parent_pid is not None:
         die_with_parent(parent_pid)
     signal.signal(signal.SIGINT, signal.SIG_IGN)
-    warm_kernel()
+    if not forked:
+        warm_kernel()
 
 
 def process_pool(workers: int):
@@ -75,6 +79,6 @@ def process_pool(workers: int):
     import multiprocessing
     from concurrent.futures import ProcessPoolExecutor
 
-    context = multiprocessing.get_context("fork" if "fork" in multiprocessing.get_all_start_methods() else "spawn")
-    return ProcessPoolExecutor(max_workers=workers, mp_context=context, initializer=worker_init,
-                               initargs=(os.getpid(),))
+    method = "fork" if "fork" in multiprocessing.get_all_start_methods() else "spawn"
+    return ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context(method),
+                               initializer=worker_init, initargs=(os.getpid(), method == "fork"))
