@@ -64,9 +64,10 @@ def clean_stale(path: Path) -> list[Path]:
     """Remove temporary siblings of ``path`` left by a writer that was killed.
 
     A temporary file is ``.NAME.HOST-PID.XXXXXXXX.tmp``; it is stale when that
-    process no longer exists on this host, or when it has no owner in its name
-    (written before owners were recorded). Files of live writers, and of other
-    hosts, are left alone.
+    process no longer exists on this host (or is a zombie, or is another process
+    that got the pid after the file was written: :func:`_alive`), or when it has no
+    owner in its name (written before owners were recorded). Files of live writers,
+    and of other hosts, are left alone.
     """
     return _clean(path.parent, f".{path.name}.")
 
@@ -92,7 +93,7 @@ def _clean(directory: Path, head: Optional[str]) -> list[Path]:
             owner = re.fullmatch(r"\..+\.([A-Za-z0-9-]+)-(\d+)\.[^.]+\.tmp", entry)
             if owner is None:
                 continue  # not a temporary of atomic_path
-        if owner and (owner.group(1) != _HOST or _alive(int(owner.group(2)))):
+        if owner and (owner.group(1) != _HOST or _alive(int(owner.group(2)), directory / entry)):
             continue
         with contextlib.suppress(OSError):
             os.unlink(directory / entry)
@@ -100,14 +101,42 @@ def _clean(directory: Path, head: Optional[str]) -> list[Path]:
     return removed
 
 
-def _alive(pid: int) -> bool:
+def _alive(pid: int, written: Optional[Path] = None) -> bool:
+    """Whether process ``pid`` of this host may still be writing ``written``. Not when it is gone,
+    a zombie (killed, not yet reaped: a sweep's workers killed with their parent are reparented
+    and reaped later), or, where ``/proc`` says so, a process that started after the file was
+    last written (the pid reused by another process: pids wrap at 32768 by default)."""
     try:
         os.kill(pid, 0)
     except ProcessLookupError:
         return False
     except PermissionError:
+        pass
+    started = _linux_start(pid)
+    if started is None:
+        return True  # no /proc to ask: assume the owner lives
+    if started == "zombie":
+        return False
+    try:
+        return written is None or started <= written.stat().st_mtime
+    except OSError:
         return True
-    return True
+
+
+def _linux_start(pid: int):
+    """``"zombie"``, the start time of process ``pid`` (seconds since the epoch, to the clock tick
+    and rounded down), or None where /proc cannot tell (not Linux, or the process just went)."""
+    try:
+        stat = Path(f"/proc/{pid}/stat").read_text()
+        boot = next(float(line.split()[1]) for line in Path("/proc/stat").read_text().splitlines()
+                    if line.startswith("btime "))
+    except (OSError, StopIteration, ValueError, IndexError):
+        return None
+    fields = stat[stat.rindex(")") + 2:].split()  # the command name may hold spaces and parentheses
+    if fields[0] in ("Z", "X"):
+        return "zombie"
+    ticks = os.sysconf("SC_CLK_TCK") if hasattr(os, "sysconf") else 100
+    return boot + int(fields[19]) / ticks
 
 
 def atomic_path(path: Path):

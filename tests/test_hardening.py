@@ -174,6 +174,32 @@ def test_stale_temporary_files_of_dead_writers_are_cleaned_on_the_next_write(tmp
     assert clean_stale(target) == []
 
 
+@pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="reads /proc")
+def test_a_zombie_or_a_reused_pid_keeps_no_dead_writer_s_temporary(tmp_path):
+    """A sweep's worker killed with its parent stays a zombie until its new parent reaps it, and
+    a pid comes round again (at 32768 by default): neither is the writer. A clean-clone run of
+    test_faults left such a temporary behind after a SIGKILL and a rerun."""
+    target = tmp_path / "run.h5"
+    zombie = os.fork()
+    if zombie == 0:
+        os._exit(0)
+    try:
+        for _ in range(500):  # until the child has exited (it is not reaped yet)
+            if Path(f"/proc/{zombie}/stat").read_text().rsplit(")", 1)[1].split()[0] == "Z":
+                break
+            time.sleep(0.01)
+        of_zombie = tmp_path / f".run.h5.{_HOST}-{zombie}.zzzz0000.tmp"
+        reused = tmp_path / f".run.h5.{_HOST}-{os.getpid()}.rrrr0000.tmp"  # written long before we started
+        live = tmp_path / f".run.h5.{_HOST}-{os.getpid()}.live0000.tmp"
+        for path in (of_zombie, reused, live):
+            path.write_bytes(b"x")
+        os.utime(reused, (1_000_000_000, 1_000_000_000))  # September 2001
+        assert sorted(clean_stale(target)) == sorted([of_zombie, reused])
+        assert live.exists()
+    finally:
+        os.waitpid(zombie, 0)
+
+
 def test_kill_9_during_the_hdf5_write_leaves_a_temporary_that_the_next_run_removes(tmp_path):
     """A real kill -9 in the middle of write_result; the rerun of the same target cleans up."""
     code = textwrap.dedent(f"""
