@@ -147,7 +147,12 @@ def c_peer(repeats: int):
         for s, p, out in zip(timed, timed_prepared, ratios):
             kernel = simulate(s, prepared=p).kernel_seconds
             out.append(kernel / once()[0])
-    return scenario.n_steps, seconds, delta, statistics.median(ratios[0]), statistics.median(ratios[1])
+
+    def median_of(calls: int = 5) -> float:
+        """The C loop's median time now (for a target whose other side runs elsewhere)."""
+        return statistics.median(once()[0] for _ in range(calls))
+
+    return scenario.n_steps, seconds, delta, statistics.median(ratios[0]), statistics.median(ratios[1]), median_of
 
 
 SUITE_CODE = """
@@ -349,9 +354,11 @@ def phase_rows(traces: str, decimate: int, sets=()):
     return [float(x) for x in out]
 
 
-def sweep_1000_rows(extra: list[str]):
+def sweep_1000_rows(extra: list[str], c_timer=None):
     """`fsmrac sweep configs/challenge.yaml --seeds 0:N --no-plots` end to end, with the parent's and the
-    largest worker's peak RSS (ru_maxrss of the process and its children)."""
+    largest worker's peak RSS (ru_maxrss of the process and its children), and the C loop's median
+    time (``c_timer``) just before and just after the 1000-run sweep: this VM's speed swings within
+    minutes, so its reference is timed around it, not at the start of the bench."""
     code = ("import resource, subprocess, sys, time; t = time.perf_counter();"
             "subprocess.run(sys.argv[1:], check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL);"
             "print(time.perf_counter() - t, resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024)")
@@ -364,13 +371,15 @@ def sweep_1000_rows(extra: list[str]):
                       "\ntry:\n    app()\nexcept SystemExit:\n    pass\n"
                       "print('RSS', resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,"
                       " resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024)")
+            c_before = c_timer() if c_timer is not None and n == 1000 else float("nan")
             start = time.perf_counter()
             done = subprocess.run([sys.executable, "-c", parent, *cmd[1:]], capture_output=True, text=True, cwd=ROOT)
             seconds = time.perf_counter() - start
+            c_after = c_timer() if c_timer is not None and n == 1000 else float("nan")
             rss = [line for line in done.stdout.splitlines() if line.startswith("RSS")]
             parent_mib, worker_mib = (float(x) for x in rss[-1].split()[1:]) if rss else (float("nan"),) * 2
             files = len(list(Path(out, "runs").glob("*.h5")))
-        rows.append((n, seconds, files, parent_mib, worker_mib))
+        rows.append((n, seconds, files, parent_mib, worker_mib, c_before, c_after))
     return rows
 
 
@@ -414,7 +423,7 @@ def main() -> None:
               for label, steps, seconds, rate, loop, best in kernel]
     c_loop = c_peer(repeats)
     if c_loop is not None:
-        steps, seconds, delta, ratio, ratio_separate = c_loop
+        steps, seconds, delta, ratio, ratio_separate, c_timer = c_loop
         lines += [f"| same FS-MRAC loop in C (`benchmarks/c_loop.c`, cc -O3 -march=native) | {steps:,} | "
                   f"{seconds * 1e3:.1f} | {steps / seconds / 1e6:.2f} M | | max abs(delta roll angle) {delta:.1e} rad |",
                   "", f"FS-MRAC kernel time / C loop time, in turn in one process ({repeats} pairs, median of the "
@@ -493,7 +502,8 @@ def main() -> None:
                                                   "--set", "simulation.fused_multiply_add=false"]),
                                     ("all", 100, ["--set", "output.decimate=100"])):
         validation, once, build, kern, draw, hdf5, record, noise_before, noise_after = phase_rows(traces, decimate, extra[3::2])
-        big = sweep_1000_rows(extra)
+        big = sweep_1000_rows(extra, c_loop[5] if c_loop is not None else None)
+        c_around = (big[-1][5] + big[-1][6]) / 2
         ideal = 1000 * (kern + draw) / 64 / cores
         label = "output.traces = none" if traces == "none" else "output.decimate = 100"
         if "simulation.fused_multiply_add=false" in extra:
@@ -501,7 +511,7 @@ def main() -> None:
         lines += ["", f"## Sweep of 1000 challenge runs (50 s at 1e-4 s, gust and noise on), {label}, "
                   f"{cores} workers", "",
                   "| what | value |", "|---|---|"]
-        for n, seconds, files, parent_mib, worker_mib in big:
+        for n, seconds, files, parent_mib, worker_mib, _, _ in big:
             written = f"{files} batch records" if traces == "none" else f"{files} files"
             lines.append(f"| `fsmrac sweep configs/challenge.yaml --seeds 0:{n} --no-plots {' '.join(extra)}`, "
                          f"end to end | {seconds:.1f} s ({written}, {n / seconds:.0f} runs/s); peak RSS parent "
@@ -509,9 +519,11 @@ def main() -> None:
         rss_ratio = big[-1][4] / big[0][4] if big[0][4] == big[0][4] and big[0][4] > 0 else float("nan")
         lines += [f"| ideal: 1000 x (batch kernel + signal drawing per run) / {cores} cores | {ideal:.2f} s |",
                   f"| ratio to the ideal (1000 runs) | {big[-1][1] / ideal:.2f}x |",
-                  *([f"| two-core ideal of the scalar C loop: 1000 x {c_loop[1] * 1e3:.1f} ms / {cores} cores | "
-                     f"{1000 * c_loop[1] / cores:.2f} s; target <= 0.7x of it ({0.7 * 1000 * c_loop[1] / cores:.2f} s)"
-                     f" and < 10 s: measured {big[-1][1] / (1000 * c_loop[1] / cores):.2f}x |"]
+                  *([f"| the C loop's median, 5 calls just before / just after the 1000-run sweep (at the bench's "
+                     f"start: {c_loop[1] * 1e3:.1f} ms) | {big[-1][5] * 1e3:.1f} / {big[-1][6] * 1e3:.1f} ms |",
+                     f"| two-core ideal of the scalar C loop: 1000 x {c_around * 1e3:.1f} ms (their mean) / {cores} "
+                     f"cores | {1000 * c_around / cores:.2f} s; target <= 0.7x of it ({0.7 * 1000 * c_around / cores:.2f} s)"
+                     f" and < 10 s: measured {big[-1][1] / (1000 * c_around / cores):.2f}x |"]
                     if c_loop is not None else []),
                   f"| largest worker's peak RSS, 1000 runs / 100 runs | {rss_ratio:.2f} (target <= 1.10) |",
                   f"| per run, in one process (64 runs): expansion + validation | {validation / 64 * 1e3:.1f} ms |",
@@ -526,7 +538,7 @@ def main() -> None:
                   *([f"| per run: one batch record per 32 runs, what a sweep writes (reference: one HDF5 file per "
                      f"run) | {record / 64 * 1e3:.2f} ms ({hdf5 / 64 * 1e3:.1f} ms; {record / hdf5:.2f}x) |"]
                     if traces == "none" else [f"| per run: HDF5 file | {hdf5 / 64 * 1e3:.1f} ms |"])]
-        print("\n".join(lines[-14:]), flush=True)
+        print("\n".join(lines[-15:]), flush=True)
 
     if args.suite:
         seconds, modules, signatures, code = suite_rows()
