@@ -227,34 +227,33 @@ class Renderer:
 # ---------------------------------------------------------------------------
 # integrators of the continuous states (uc held over the step)
 # ---------------------------------------------------------------------------
-def _rk4_step(lay: Layout, rd: "Renderer", lanes) -> str:
-    """Classic RK4 over every continuous state, statement by statement across the lanes."""
+def _rk4_step(lay: Layout, rd: "Renderer") -> str:
+    """Classic RK4 over every continuous state, for lane 0: the scalar kernel's code, which the SIMD
+    kernel rewrites into lane loops (simulation/lanes.py)."""
     rk = []
     cont = lay.continuous
 
     def deriv(stage: int) -> None:
         for local, f, template in cont:
-            for l in lanes:
-                rk.append(f"k{stage}_{local}__{l} = " + rd.render(f, template, stage, l))
+            rk.append(f"k{stage}_{local}__0 = " + rd.render(f, template, stage, 0))
 
     deriv(1)
     for stage, factor in ((2, "hh"), (3, "hh"), (4, "h")):
         for local, _, _ in cont:
-            for l in lanes:
-                rk.append(f"{local}_{stage}__{l} = {local}__{l} + {factor} * k{stage - 1}_{local}__{l}")
+            rk.append(f"{local}_{stage}__0 = {local}__0 + {factor} * k{stage - 1}_{local}__0")
         deriv(stage)
     for local, _, _ in cont:
-        for l in lanes:
-            v = f"{local}__{l}"
-            rk.append(f"{v} = {v} + h6 * (k1_{v} + 2.0 * k2_{v} + 2.0 * k3_{v} + k4_{v})")
+        v = f"{local}__0"
+        rk.append(f"{v} = {v} + h6 * (k1_{v} + 2.0 * k2_{v} + 2.0 * k3_{v} + k4_{v})")
     return "\n".join(rk)
 
 
-def _euler_step(lay: Layout, rd: "Renderer", lanes) -> str:
+def _euler_step(lay: Layout, rd: "Renderer") -> str:
     """Explicit (forward) Euler at the plant step, ``x+ = x + h f(x, t)``, as the published codes
-    integrate: every derivative at the current state (stage 1, the disturbance at t), then the update."""
-    out = [f"k1_{local}__{l} = " + rd.render(f, template, 1, l) for local, f, template in lay.continuous for l in lanes]
-    out += [f"{local}__{l} = {local}__{l} + h * k1_{local}__{l}" for local, _, _ in lay.continuous for l in lanes]
+    integrate: every derivative at the current state (stage 1, the disturbance at t), then the update
+    (lane 0, as :func:`_rk4_step`)."""
+    out = [f"k1_{local}__0 = " + rd.render(f, template, 1, 0) for local, f, template in lay.continuous]
+    out += [f"{local}__0 = {local}__0 + h * k1_{local}__0" for local, _, _ in lay.continuous]
     return "\n".join(out)
 
 
@@ -265,9 +264,9 @@ INTEGRATORS = {"rk4": _rk4_step, "euler": _euler_step}
 # the generated kernel
 # ---------------------------------------------------------------------------
 def generate(lay: Layout, integrator: str = "rk4", fused: bool = True, extra_kernels: str = "") -> str:
-    """Source of the kernel module for this layout: ``kernel_1``, the continuous states advanced by ``integrator`` (a key of :data:`INTEGRATORS`), compiled with
-    :data:`FASTMATH` if ``fused`` else :data:`FASTMATH_SEPARATE`; ``extra_kernels``: source appended
-    (the SIMD batch kernel)."""
+    """Source of the kernel module for this layout: ``kernel_1``, the continuous states advanced by
+    ``integrator`` (a key of :data:`INTEGRATORS`), compiled with :data:`FASTMATH` if ``fused`` else
+    :data:`FASTMATH_SEPARATE`; ``extra_kernels``: source appended (the SIMD batch kernel)."""
     if integrator not in INTEGRATORS:
         raise TemplateError(f"unknown integrator {integrator!r}; known: {sorted(INTEGRATORS)}")
     for f in lay.flat:
@@ -393,7 +392,7 @@ def _kernel(lay: Layout, integrator: str) -> str:
         run_setup=slot("run_setup"), shared_sample=shared_slot_code(lay, rd, "shared_sample"),
         sample=nl.join(stream_lines(lay, 0) + [slot("sample")]),
         instant=nl.join([slot("instant"), slot("accumulate")]), record=nl.join(record_lines(lay, rd, 0)),
-        step=nl.join([slot("step_pre"), INTEGRATORS[integrator](lay, rd, [0]), slot("step_post")]),
+        step=nl.join([slot("step_pre"), INTEGRATORS[integrator](lay, rd), slot("step_post")]),
         check=check_chain(lay, rd, 0), shared_sample_end=shared_slot_code(lay, rd, "shared_sample_end"),
         shared_step=shared_slot_code(lay, rd, "shared_step"), store=nl.join(store_lines(lay, 0)))
 
