@@ -61,9 +61,8 @@ def die_with_parent(parent_pid: int) -> None:
 
 def worker_init(parent_pid: Optional[int] = None, forked: bool = False) -> None:
     """Pool workers die with their parent, leave Ctrl-C to it (it cancels what has not
-    started and lets running runs finish their atomic writes), then load the kernel: a forked
-    worker has the parent's loaded kernels already (a second load cost each worker 0.1-0.4 s of
-    a sweep's start)."""
+    started and lets running runs finish their atomic writes), then load the kernel, unless
+    forked: a forked worker has the parent's loaded kernels already."""
     import signal
 
     if parent_pid is not None:

@@ -101,7 +101,7 @@ def _clean(directory: Path, head: Optional[str]) -> list[Path]:
     return removed
 
 
-def _alive(pid: int, written: Optional[Path] = None) -> bool:
+def _alive(pid: int, written: Path) -> bool:
     """Whether process ``pid`` of this host may still be writing ``written``. Not when it is gone,
     a zombie (killed, not yet reaped: a sweep's workers killed with their parent are reparented
     and reaped later), or, where ``/proc`` says so, a process that started after the file was
@@ -118,7 +118,7 @@ def _alive(pid: int, written: Optional[Path] = None) -> bool:
     if started == "zombie":
         return False
     try:
-        return written is None or started <= written.stat().st_mtime
+        return started <= written.stat().st_mtime
     except OSError:
         return True
 
@@ -135,8 +135,7 @@ def _linux_start(pid: int):
     fields = stat[stat.rindex(")") + 2:].split()  # the command name may hold spaces and parentheses
     if fields[0] in ("Z", "X"):
         return "zombie"
-    ticks = os.sysconf("SC_CLK_TCK") if hasattr(os, "sysconf") else 100
-    return boot + int(fields[19]) / ticks
+    return boot + int(fields[19]) / os.sysconf("SC_CLK_TCK")
 
 
 def atomic_path(path: Path):
