@@ -139,28 +139,43 @@ PROBE = textwrap.dedent("""
     scenario = scenario_from_dict({"name": "probe", "duration": 0.5, "controller": {"kind": "mfc"},
                                    "disturbance": {"kind": "filtered_gust"}, "output": {"plots": False}})
     data = runner.run_data(runner.prepare(scenario))
+    if len(sys.argv) > 1:  # meet the other probe (its name is argv[2]) before either compiles
+        import time
+        from pathlib import Path
+        meet = Path(sys.argv[1])
+        (meet / sys.argv[2]).touch()
+        deadline = time.monotonic() + 60
+        while len(list(meet.iterdir())) < 2 and time.monotonic() < deadline:
+            time.sleep(0.01)
     result = runner.simulate_batch([data.prepared], data=[data])[0]
     kernel = data.compiled.kernels[1]
     print(json.dumps({"rms": result.metrics["rms_error_deg"], "hits": sum(kernel.stats.cache_hits.values()),
-                      "file": str(data.compiled.path)}))
+                      "misses": sum(kernel.stats.cache_misses.values()), "file": str(data.compiled.path)}))
 """)
 
 
-def _probe(package_root, cache):
+def _probe(package_root, cache, *meet):
+    """PROBE's output in a fresh process; with ``meet`` (directory, name), one probe of two at once."""
     env = {**os.environ, "PYTHONPATH": str(package_root), "FSMRAC_KERNEL_CACHE": str(cache)}
-    out = subprocess.run([sys.executable, "-c", PROBE], env=env, capture_output=True, text=True, check=True,
-                         cwd=package_root)
+    out = subprocess.run([sys.executable, "-c", PROBE, *map(str, meet)], env=env, capture_output=True, text=True,
+                         check=True, cwd=package_root)
     return json.loads(out.stdout.strip().splitlines()[-1])
 
 
 def test_editing_a_component_never_runs_stale_code_and_a_warm_run_loads_from_cache(tmp_path):
+    from concurrent.futures import ThreadPoolExecutor
+
     root = tmp_path / "copy"
     shutil.copytree(ROOT / "fsmrac_cli", root / "fsmrac_cli", ignore=shutil.ignore_patterns("__pycache__"))
     cache = tmp_path / "kernels"
-    cold = _probe(root, cache)
-    warm = _probe(root, cache)
+    # two processes meet the new kernel at once: one compiles it (engine.Compiled.ready holds the
+    # module's lock meanwhile), the other waits and loads numba's cache of it
+    (tmp_path / "meet").mkdir()
+    with ThreadPoolExecutor(2) as pool:
+        cold, warm = pool.map(lambda name: _probe(root, cache, tmp_path / "meet", name), ("a", "b"))
+    cold, warm = sorted((cold, warm), key=lambda probe: -probe["misses"])
     assert warm["rms"] == cold["rms"] and warm["file"] == cold["file"]
-    assert cold["hits"] == 0 and warm["hits"] >= 1  # the second process loads numba's cache
+    assert (cold["misses"], cold["hits"], warm["misses"], warm["hits"]) == (1, 0, 0, 1)
     # an edit inside a component's compiled template: a new kernel file, a new result
     actuator = root / "fsmrac_cli" / "plant" / "actuator_block.py"
     text = actuator.read_text()

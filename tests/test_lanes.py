@@ -3,6 +3,7 @@ runs in groups of SIMD_LANES runs, structure of arrays, and every run stays bit-
 alone, chunked or not, including runs that diverge inside a group; the default (fused) keeps the
 shipped traces and has no SIMD kernel."""
 
+import inspect
 import re
 
 import numpy as np
@@ -149,13 +150,16 @@ def test_the_branch_free_row_lookup_equals_table_value_bit_for_bit():
 def test_a_simd_kernel_that_does_not_compile_falls_back_to_runs_one_after_another(monkeypatch, capsys):
     """A template the rewrite does not foresee may give code numba cannot type: nothing has run
     then, so the batch goes through kernel_1 (same results) and says so once."""
-    from numba.core.errors import TypingError
+    from numba import njit
 
     scenarios = _runs(SIMD_LANES)
     compiled = runner.run_data(prepare(scenarios[0])).compiled
 
-    def untypable(*args):
-        raise TypingError("untypable")
+    # the kernel's parameters, the first one's (an int's) missing attribute: typing fails on compiling
+    names = ", ".join(inspect.signature(compiled.kernels[1].py_func).parameters)
+    namespace: dict = {}
+    exec(f"def untypable({names}):\n    return n_begin.no_such_attribute", namespace)
+    untypable = njit(namespace["untypable"])
 
     monkeypatch.setitem(compiled.kernels, SIMD_LANES, untypable)
     batch = simulate_batch([prepare(s) for s in scenarios])

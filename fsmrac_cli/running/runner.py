@@ -332,6 +332,7 @@ def _call(comp, n_begin, n_end, n_final, h, m, decimate, first_sample, row, X, P
                 X[part], P[part], VS[part], VSO, SP, SI, SV, SVO, SS, SSO, tab, tabn, command,
                 draws, record[part], wrecord[part], stop[part], reason[part], rows[part])
         try:
+            comp.ready(lanes, args)
             out = max(out, comp.kernels[lanes](*args))
         except NumbaError as error:
             if lanes == 1:

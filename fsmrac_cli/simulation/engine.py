@@ -41,6 +41,7 @@ import importlib.util
 import inspect
 import os
 import sys
+import time
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -138,6 +139,17 @@ class Compiled:
     path: Path
     bound_texts: list[str]
 
+    def ready(self, lanes: int, args: tuple) -> None:
+        """Compile ``kernel_<lanes>`` for ``args``' types now, unless this process has it: under an
+        exclusive lock on the module's file, so that processes that meet a new structure at once
+        (the workers of a sweep) compile it once, the others then loading it from numba's cache."""
+        kernel = self.kernels[lanes]
+        if kernel.overloads:
+            return
+        signature = tuple(kernel.typeof_pyval(a) for a in args)  # what a first call would compile
+        with _exclusive(self.path):
+            kernel.compile(signature)  # numba's disk cache first: a kernel another process compiled loads
+
 
 _COMPILED: dict[tuple, Compiled] = {}
 
@@ -167,6 +179,43 @@ def compiled_for(flat: list[Flat], integrator: str = "rk4", fused: bool = True) 
                       bound_texts(lay))
     _COMPILED[key] = result
     return result
+
+
+#: longest wait for another process's compile of the same kernel (s); then compile beside it
+LOCK_WAIT_SECONDS = 300.0
+
+
+class _exclusive:
+    """An exclusive advisory lock (``flock``) on ``path``, released on exit or when the process ends
+    (a kill too); gives up waiting after LOCK_WAIT_SECONDS (a stopped holder); no lock where the
+    platform has no ``fcntl``: concurrent compiles are then only work done twice."""
+
+    def __init__(self, path: Path):
+        self.path, self.file = path, None
+
+    def __enter__(self):
+        try:
+            import fcntl
+        except ImportError:
+            return self
+        try:
+            self.file = open(self.path, "rb")
+        except OSError:  # the module file deleted meanwhile (a cache cleaned): no lock to take
+            return self
+        deadline = time.monotonic() + LOCK_WAIT_SECONDS
+        while True:
+            try:
+                fcntl.flock(self.file, fcntl.LOCK_EX | fcntl.LOCK_NB)
+                return self
+            except BlockingIOError:
+                if time.monotonic() > deadline:
+                    return self
+                time.sleep(0.05)
+
+    def __exit__(self, *exc):
+        if self.file is not None:
+            self.file.close()  # closing releases the lock
+        return False
 
 
 def load_generated(source: str, digest: str, prefix: str = "fsmrac_kernel"):
