@@ -198,3 +198,18 @@ def test_a_killed_worker_leaves_the_sweep_resumable(tmp_path, monkeypatch):
     assert (resumed.ran, resumed.skipped) == (len(lost), 4 - len(lost))
     assert all(r["status"] == "ok" for r in resumed.rows)
     assert complete <= {p.name for p in (tmp_path / "runs").glob("*.h5")}
+
+
+def _shaped_task(controller: str, index: int) -> list:
+    return [(f"{controller}-{index}", {"controller": {"kind": controller, "gain": 0.1 * index}}, f"{index}.h5")]
+
+
+def test_a_pool_starts_on_the_first_task_of_every_shape_in_plan_order():
+    """The workers compile different structures side by side rather than one structure twice."""
+    from fsmrac_cli.sweep.execute import shape_key, shapes_first
+
+    tasks = [_shaped_task("mrac", 0), _shaped_task("mrac", 1), _shaped_task("fsmrac", 2), _shaped_task("mfc", 3),
+             _shaped_task("fsmrac", 4)]
+    ordered = shapes_first(tasks)
+    assert [t[0][0] for t in ordered] == ["mrac-0", "fsmrac-2", "mfc-3", "mrac-1", "fsmrac-4"]
+    assert len({shape_key(t[0][1]) for t in ordered[:3]}) == 3

@@ -130,6 +130,17 @@ class Task(list):
     record: Optional[Path] = None
 
 
+def shapes_first(tasks: list[list]) -> list[list]:
+    """``tasks`` (shape by shape, :func:`plan_tasks`) with the first task of every shape moved to
+    the front: the workers of a pool start on different structures and compile them side by side
+    (one process compiles a structure, the others wait for it and load it: engine.Compiled.ready)."""
+    first: dict[str, int] = {}
+    for i, task in enumerate(tasks):
+        first.setdefault(shape_key(task[0][1]), i)
+    lead = set(first.values())
+    return [tasks[i] for i in sorted(lead)] + [task for i, task in enumerate(tasks) if i not in lead]
+
+
 def with_records(tasks: list[list]) -> list[list]:
     """Tasks whose runs keep no traces (``output.traces: none``) as :class:`Task` with their record
     (``runs/batch-<hash of the keys>.h5``, beside the run files); the others unchanged."""
@@ -294,7 +305,10 @@ def execute(jobs: list[tuple[str, dict, str]], source: str, workers: Optional[in
     workers = max(1, workers or os.cpu_count() or 1)
     tasks = plan_tasks(jobs, workers, complete)
     tasks = with_records(tasks) if records else tasks
-    warm_kernel([task[0][1] for task in tasks[:4]])  # fills the on-disk cache once, before fanning out
+    tasks = shapes_first(tasks)
+    if workers == 1 or len({shape_key(task[0][1]) for task in tasks}) == 1:
+        # one structure (or one process): compiled here once, the forked workers start with it
+        warm_kernel([tasks[0][0][1]])
     if workers == 1:
         def done(key, row):
             rows[key] = row
