@@ -3,28 +3,41 @@ fsmrac_cli/controllers/gp.py against the NumPy reference of tests/reference_gp.p
 closed-loop runs, the compiled helper's exact properties (full GP regression, budget, deletion,
 repeated points), composition with other basis parts, and bad input."""
 
-import math
+import sys
 
-import numba
 import numpy as np
 import pytest
 
 from fsmrac_cli.controllers.gp import HELPER
 from fsmrac_cli.errors import ConfigError
-from fsmrac_cli.running import simulate
+from fsmrac_cli.running import prepare, runner, simulate
+from fsmrac_cli.simulation import engine, generator
 
 from conftest import make
 from reference_gp import SparseOnlineGP, replay
 
 
 def _compiled():
-    """The helper functions exactly as the kernel renders them (uncached: no source file)."""
-    space = {"njit": numba.njit, "np": np, "math": math}
-    exec(HELPER.replace("cache=True", "cache=False"), space)
-    return space["gp_update"], space["gp_mean"]
+    """The helper functions the kernels call: their module, which every GP kernel imports."""
+    digest, source = generator.helper_module(HELPER)
+    module, _ = engine.load_generated(source, digest, generator.HELPER_PREFIX)
+    return module.gp_update, module.gp_mean
 
 
 GP_UPDATE, GP_MEAN = _compiled()
+
+
+def test_every_gp_kernel_calls_the_one_compiled_helper():
+    """Two structures with a GP part: their kernels import the same compiled functions (one compile
+    of the update, whatever the laws around it)."""
+    part = {"kind": "gp", "budget": 10, "bandwidth": [0.002, 0.01]}
+    alone = runner.run_data(prepare(make(controller={"kind": "adaptive", "gamma": 0.0, "basis": [part]}))).compiled
+    beside = runner.run_data(prepare(make(controller={"kind": "adaptive", "gamma": 0.001, "basis": ["bias", part]}))).compiled
+    assert alone.path != beside.path
+    for compiled in (alone, beside):
+        module = sys.modules[compiled.path.stem]
+        assert module.gp_update is GP_UPDATE and module.gp_mean is GP_MEAN
+        assert "def gp_update" not in compiled.source
 
 
 class Compiled:

@@ -45,8 +45,9 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
-from .generator import (ENGINE_SIGNALS, ENGINE_WIRES, FASTMATH, INTEGRATORS, Flat, Layout,  # noqa: F401
-                        Renderer, TemplateError, bound_texts, flatten, generate, structure_key)
+from .generator import (ENGINE_SIGNALS, ENGINE_WIRES, FASTMATH, HELPER_PREFIX, INTEGRATORS, Flat,  # noqa: F401
+                        Layout, Renderer, TemplateError, bound_texts, flatten, generate, helper_modules,
+                        module_name, structure_key)
 
 from .lanes import SIMD_LANES, soa_kernel
 
@@ -172,6 +173,8 @@ def compiled_for(flat: list[Flat], integrator: str = "rk4", fused: bool = True) 
         except TemplateError:  # a template the rewrite cannot put in lane loops: kernel_1 for batches
             pass
     source = generate(lay, integrator, fused, simd)
+    for helper_digest, helper_source in helper_modules(lay):  # imported by the kernel module: loaded first
+        load_generated(helper_source, helper_digest, HELPER_PREFIX)
     modules = {type(f.block).__module__ for f in flat}
     digest = hashlib.sha256((component_sources_hash(modules) + source).encode()).hexdigest()
     module, path = load_generated(source, digest)
@@ -224,7 +227,7 @@ def load_generated(source: str, digest: str, prefix: str = "fsmrac_kernel"):
     is cached by numba on disk like any other; ``digest`` must cover everything its code depends on."""
     directory = cache_dir()
     directory.mkdir(parents=True, exist_ok=True)
-    name = f"{prefix}_{digest[:24]}"
+    name = module_name(prefix, digest)
     path = directory / f"{name}.py"
     if not path.exists():
         tmp = directory / f".{path.name}.{os.getpid()}.tmp"
