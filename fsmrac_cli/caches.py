@@ -22,6 +22,7 @@ import os
 import stat
 import sys
 import tempfile
+import time
 from pathlib import Path
 from typing import Optional
 
@@ -122,6 +123,58 @@ def kernel_dir() -> Path:
 
 
 # ---------------------------------------------------------------------------
+# the kernel directory's size: the least recently used modules go
+# ---------------------------------------------------------------------------
+#: generated modules the kernel directory keeps (each with numba's cache of it, 0.2-1 MB): past
+#: this many, writing a new one removes the least recently used (it would be generated again)
+KEEP_MODULES = 400
+#: a module used this recently is never removed (another process may be loading it)
+KEEP_RECENT_SECONDS = 3600.0
+
+
+def mark_used(path: Path) -> None:
+    """Record a use of a generated module: its access time now, its modification time kept (numba
+    checks its cache of the module against the file's modification time and size)."""
+    try:
+        os.utime(path, ns=(time.time_ns(), os.stat(path).st_mtime_ns))
+    except OSError:
+        pass
+
+
+def _numba_files(module: Path) -> list[Path]:
+    """numba's (and Python's) cached files of ``module``: ``__pycache__`` beside it, or numba's
+    ``NUMBA_CACHE_DIR`` place for it."""
+    from numba.core.caching import _CacheLocator
+
+    places = [module.parent / "__pycache__"]
+    if numba_config.CACHE_DIR:
+        places.append(Path(numba_config.CACHE_DIR) / _CacheLocator.get_suitable_cache_subpath(str(module)))
+    return [f for place in places for f in place.glob(f"{module.stem}.*")]
+
+
+def prune_kernels(directory: Path, keep: int = KEEP_MODULES, recent: float = KEEP_RECENT_SECONDS) -> int:
+    """Remove the least recently used generated modules of ``directory`` (by access time, see
+    :func:`mark_used`) and their cached files until ``keep`` are left, sparing any used within
+    ``recent`` seconds; returns how many went."""
+    modules = []
+    for path in directory.glob("fsmrac_*.py"):
+        try:
+            modules.append((path.stat().st_atime, path))
+        except OSError:  # removed meanwhile
+            continue
+    cutoff = time.time() - recent
+    removed = 0
+    for used, path in sorted(modules)[:max(0, len(modules) - keep)]:
+        if used > cutoff:
+            break
+        for cached in _numba_files(path):
+            cached.unlink(missing_ok=True)
+        path.unlink(missing_ok=True)
+        removed += 1
+    return removed
+
+
+# ---------------------------------------------------------------------------
 # numba's cache of the package's own functions
 # ---------------------------------------------------------------------------
 _STATE: dict = {"fallback_tried": False, "fallback": None, "uncached": False}
@@ -183,6 +236,19 @@ def numba_cache() -> tuple[str, bool]:
     return str(user), writable(user)
 
 
+def _kernel_usage(directory: Path) -> dict:
+    """How many generated modules the kernel directory holds, its size with numba's cache of them
+    when that is beside them (MB), and how many it keeps (:data:`KEEP_MODULES`)."""
+    size = 0
+    for path in directory.rglob("*"):
+        try:
+            size += path.stat().st_size if path.is_file() else 0
+        except OSError:
+            continue
+    return {"modules": len(list(directory.glob("fsmrac_*.py"))), "megabytes": round(size / 1e6, 1),
+            "kept": KEEP_MODULES}
+
+
 def describe() -> list[dict]:
     """Each compiled-code cache: what it holds, where, and whether it can be written."""
     out = []
@@ -190,7 +256,8 @@ def describe() -> list[dict]:
         kernels: Optional[Path] = kernel_dir()
     except OutputError:
         kernels = None
-    out.append({"cache": "kernels", "path": str(kernels) if kernels else None, "writable": kernels is not None})
+    out.append({"cache": "kernels", "path": str(kernels) if kernels else None, "writable": kernels is not None,
+                **(_kernel_usage(kernels) if kernels else {})})
     path, can_write = numba_cache()
     out.append({"cache": "numba", "path": path, "writable": can_write and not _STATE["uncached"]})
     return out

@@ -298,3 +298,51 @@ def test_resumed_rows_report_their_own_seconds(tmp_path):
     assert (first.ran, again.skipped) == (2, 2)
     assert [r["seconds"] for r in again.rows] == [r["seconds"] for r in first.rows]
     assert all(r["seconds"] > 0 for r in first.rows)
+
+
+# -- the kernel directory stays bounded ------------------------------------------------
+def _fake_module(directory: Path, stem: str, used: float) -> list[Path]:
+    """A generated module with Python's and numba's cached files, last used ``used`` s ago."""
+    module = directory / f"{stem}.py"
+    module.write_text("x = 1\n")
+    cached = [directory / "__pycache__" / f"{stem}.kernel_1-20.py311.nbi",
+              directory / "__pycache__" / f"{stem}.kernel_1-20.py311.1.nbc",
+              directory / "__pycache__" / f"{stem}.cpython-311.pyc"]
+    for path in cached:
+        path.write_bytes(b"0")
+    when = time.time() - used
+    os.utime(module, (when, when))
+    return [module, *cached]
+
+
+def test_past_the_kept_count_the_least_recently_used_modules_go_with_their_cached_files(tmp_path):
+    from fsmrac_cli.caches import prune_kernels
+
+    (tmp_path / "__pycache__").mkdir()
+    ages = {"fsmrac_kernel_a": 9000.0, "fsmrac_kernel_b": 8000.0, "fsmrac_helper_c": 7000.0,
+            "fsmrac_kernel_d": 60.0, "fsmrac_kernel_e": 10.0}
+    files = {stem: _fake_module(tmp_path, stem, age) for stem, age in ages.items()}
+    other = tmp_path / "__pycache__" / "fsmrac_kernel_abc.kernel_1-20.py311.nbi"  # another stem's prefix
+    other.write_bytes(b"0")
+    assert prune_kernels(tmp_path, keep=3, recent=3600.0) == 2   # a and b, the two least recently used
+    assert not any(p.exists() for stem in ("fsmrac_kernel_a", "fsmrac_kernel_b") for p in files[stem])
+    assert all(p.exists() for stem in ("fsmrac_helper_c", "fsmrac_kernel_d", "fsmrac_kernel_e") for p in files[stem])
+    assert other.exists()
+    # over the count, but used within the last hour: kept (another process may be loading it)
+    assert prune_kernels(tmp_path, keep=1, recent=3600.0) == 1 and not files["fsmrac_helper_c"][0].exists()
+    assert files["fsmrac_kernel_d"][0].exists() and files["fsmrac_kernel_e"][0].exists()
+
+
+def test_loading_a_kernel_marks_it_used_and_keeps_the_time_numba_checks(tmp_path, monkeypatch):
+    from fsmrac_cli.simulation import engine
+
+    monkeypatch.setenv("FSMRAC_KERNEL_CACHE", str(tmp_path))
+    _, path = engine.load_generated("x = 1\n", "0" * 64, prefix="fsmrac_probe")
+    long_ago = time.time() - 86400.0
+    os.utime(path, (long_ago, long_ago))
+    monkeypatch.delitem(sys.modules, path.stem)
+    before = os.stat(path)
+    engine.load_generated("x = 1\n", "0" * 64, prefix="fsmrac_probe")
+    after = os.stat(path)
+    assert after.st_mtime_ns == before.st_mtime_ns              # numba's stamp of the source unchanged
+    assert after.st_atime > time.time() - 60 > before.st_atime  # the use recorded

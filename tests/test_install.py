@@ -136,10 +136,13 @@ def test_info_says_what_a_bug_report_needs():
     assert data["extras"]["dask"] == {"present": True, "packages": {"distributed": metadata.version("distributed")}}
     assert data["cores"]["usable"] == len(os.sched_getaffinity(0)) and data["cores"]["machine"] == os.cpu_count()
     kernels = next(c for c in data["caches"] if c["cache"] == "kernels")
-    assert kernels == {"cache": "kernels", "path": str(caches.kernel_dir()), "writable": True}
+    assert {k: kernels[k] for k in ("cache", "path", "writable", "kept")} == {
+        "cache": "kernels", "path": str(caches.kernel_dir()), "writable": True, "kept": caches.KEEP_MODULES}
+    assert kernels["modules"] == len(list(caches.kernel_dir().glob("fsmrac_*.py"))) and kernels["megabytes"] > 0
     text = CliRunner().invoke(app, ["info"]).output.splitlines()
     assert text[0] == f"fsmrac {fsmrac_cli.__version__} ({ROOT / 'fsmrac_cli'})"
-    assert f"cache kernels: {caches.kernel_dir()} (writable)" in text
+    assert any(line.startswith(f"cache kernels: {caches.kernel_dir()} (writable; ") and
+               line.endswith(f" MB, the {caches.KEEP_MODULES} most recently used kept)") for line in text)
     assert f"extra [dask]: present (distributed {metadata.version('distributed')})" in text
 
 

@@ -31,6 +31,9 @@ def info(json_: JsonFlag = False) -> None:
         typer.echo(f"extra [{extra}]: {'present' if entry['present'] else 'not installed'} ({packages})")
     for cache in data["caches"]:
         state = "writable" if cache["writable"] else "NOT writable"
+        if "modules" in cache:
+            state += (f"; {cache['modules']} generated modules, {cache['megabytes']:g} MB, "
+                      f"the {cache['kept']} most recently used kept")
         typer.echo(f"cache {cache['cache']}: {cache['path'] or '(none)'} ({state})")
     cores = data["cores"]
     typer.echo(f"cores: {cores['usable']} usable of {cores['machine']}; sweeps default to "

@@ -230,11 +230,17 @@ def load_generated(source: str, digest: str, prefix: str = "fsmrac_kernel"):
     name = module_name(prefix, digest)
     path = directory / f"{name}.py"
     if not path.exists():
+        from ..caches import prune_kernels
+
+        prune_kernels(directory)  # a new structure: the least recently used ones go past a count
         tmp = directory / f".{path.name}.{os.getpid()}.tmp"
         tmp.write_text(source)
         os.replace(tmp, path)
     module = sys.modules.get(name)
     if module is None:
+        from ..caches import mark_used
+
+        mark_used(path)
         spec = importlib.util.spec_from_file_location(name, path)
         module = importlib.util.module_from_spec(spec)
         sys.modules[name] = module
