@@ -10,7 +10,25 @@ import matplotlib
 matplotlib.use("Agg")
 import pytest  # noqa: E402
 
+import typer.testing  # noqa: E402
+
 from fsmrac_cli.config import merge, scenario_from_dict  # noqa: E402
+
+# typer's CliRunner builds the app's click command tree on every invoke (about 45 ms: it evaluates
+# the annotations of every command's parameters; 27 of the fuzz test's 33 s); the tree never changes
+# within a test session, so it is built once per app and the runner reuses it
+_BUILD_COMMAND = typer.testing._get_command
+_BUILT: dict[int, tuple] = {}
+
+
+def _command_built_once(app):
+    entry = _BUILT.get(id(app))
+    if entry is None or entry[0] is not app:
+        entry = _BUILT[id(app)] = (app, _BUILD_COMMAND(app))
+    return entry[1]
+
+
+typer.testing._get_command = _command_built_once
 
 ROOT = Path(__file__).resolve().parents[1]
 CONFIGS = ROOT / "configs"
