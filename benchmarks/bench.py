@@ -161,7 +161,8 @@ from pathlib import Path
 kernels, numba_cache = tempfile.mkdtemp(), tempfile.mkdtemp()
 env = {**os.environ, "FSMRAC_KERNEL_CACHE": kernels, "NUMBA_CACHE_DIR": numba_cache}
 start = time.perf_counter()
-done = subprocess.run([sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", "-n", "auto", "--dist", "loadfile"],
+done = subprocess.run([sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", "-n", "auto", "--dist", "loadfile",
+                       "--no-loadscope-reorder"],
                       env=env, cwd=sys.argv[1],
                       stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
 seconds = time.perf_counter() - start

@@ -53,6 +53,19 @@ CONTROLLERS = {
 QUIET = {"plant": {"wing_rock": "none"}, "disturbance": {"kind": "none"}, "noise": {"kind": "none"}}
 
 
+#: test files by their time on empty kernel caches, longest first (measured 2026-12-17, 2 workers):
+#: ``make test`` hands whole files to its workers in this order (``--dist loadfile
+#: --no-loadscope-reorder``), so the long ones start early and the short ones fill the end
+LONGEST_FIRST = ("test_laws", "test_new_laws", "test_literature", "test_study_laws", "test_faults", "test_gp_mrac",
+                 "test_reproduce", "test_engine", "test_lanes", "test_config", "test_figures", "test_plugins",
+                 "test_bulk", "test_peers", "test_open_loop", "test_hardening", "test_fuzz", "test_sweep")
+
+
+def pytest_collection_modifyitems(items):
+    rank = {name: i for i, name in enumerate(LONGEST_FIRST)}
+    items.sort(key=lambda item: rank.get(Path(str(item.fspath)).stem, len(rank)))  # stable: file order kept
+
+
 def make(**changes):
     """A validated scenario: CHALLENGE with ``changes`` merged in (dotted keys not needed)."""
     return scenario_from_dict(merge(copy.deepcopy(CHALLENGE), changes))
