@@ -18,8 +18,9 @@ from reference_gp import SparseOnlineGP, replay
 
 
 def _compiled():
-    """The helper functions the kernels call: their module, which every GP kernel imports."""
-    digest, source = generator.helper_module(HELPER)
+    """The helper functions the kernels call: their module, which every GP kernel of the separate
+    rounding imports (called from Python, with no caller's fastmath flags to inherit)."""
+    digest, source = generator.helper_module(HELPER, fused=False)
     module, _ = engine.load_generated(source, digest, generator.HELPER_PREFIX)
     return module.gp_update, module.gp_mean
 
@@ -27,17 +28,22 @@ def _compiled():
 GP_UPDATE, GP_MEAN = _compiled()
 
 
-def test_every_gp_kernel_calls_the_one_compiled_helper():
+def test_every_gp_kernel_calls_the_one_compiled_helper_of_its_rounding():
     """Two structures with a GP part: their kernels import the same compiled functions (one compile
-    of the update, whatever the laws around it)."""
+    of the update, whatever the laws around it); a fused kernel imports another module, since a
+    helper numba compiles for a fused caller inherits its fastmath flags."""
     part = {"kind": "gp", "budget": 10, "bandwidth": [0.002, 0.01]}
-    alone = runner.run_data(prepare(make(controller={"kind": "adaptive", "gamma": 0.0, "basis": [part]}))).compiled
-    beside = runner.run_data(prepare(make(controller={"kind": "adaptive", "gamma": 0.001, "basis": ["bias", part]}))).compiled
-    assert alone.path != beside.path
-    for compiled in (alone, beside):
-        module = sys.modules[compiled.path.stem]
+    separate = {"fused_multiply_add": False}
+    kernels = [runner.run_data(prepare(make(simulation=rounding, controller=law))).compiled
+               for rounding in (separate, {})
+               for law in ({"kind": "adaptive", "gamma": 0.0, "basis": [part]},
+                           {"kind": "adaptive", "gamma": 0.001, "basis": ["bias", part]})]
+    assert len({compiled.path for compiled in kernels}) == 4
+    modules = [sys.modules[compiled.path.stem] for compiled in kernels]
+    for module in modules[:2]:
         assert module.gp_update is GP_UPDATE and module.gp_mean is GP_MEAN
-        assert "def gp_update" not in compiled.source
+    assert modules[2].gp_update is modules[3].gp_update and modules[2].gp_update is not GP_UPDATE
+    assert all("def gp_update" not in compiled.source for compiled in kernels)
 
 
 class Compiled:

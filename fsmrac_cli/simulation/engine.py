@@ -173,7 +173,7 @@ def compiled_for(flat: list[Flat], integrator: str = "rk4", fused: bool = True) 
         except TemplateError:  # a template the rewrite cannot put in lane loops: kernel_1 for batches
             pass
     source = generate(lay, integrator, fused, simd)
-    for helper_digest, helper_source in helper_modules(lay):  # imported by the kernel module: loaded first
+    for helper_digest, helper_source in helper_modules(lay, fused):  # imported by the kernel module: loaded first
         load_generated(helper_source, helper_digest, HELPER_PREFIX)
     modules = {type(f.block).__module__ for f in flat}
     digest = hashlib.sha256((component_sources_hash(modules) + source).encode()).hexdigest()

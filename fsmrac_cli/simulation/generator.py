@@ -62,18 +62,26 @@ def module_name(prefix: str, digest: str) -> str:
     return f"{prefix}_{digest[:24]}"
 
 
-def helper_module(text: str) -> tuple[str, str]:
-    """``(digest, source)`` of the module of a block's ``helpers()`` text, the digest the SHA-256
-    of the source. A kernel imports the helpers from it instead of holding a copy, so numba compiles
-    a helper once for every structure that calls it (the GP's update was 2-5 s of each GP kernel's
-    compile); an edit to the text gives another module, hence another kernel source."""
-    source = _HELPER_HEADER + text
+def helper_module(text: str, fused: bool) -> tuple[str, str]:
+    """``(digest, source)`` of the module of a block's ``helpers()`` text for kernels compiled with
+    :data:`FASTMATH` (``fused``) or :data:`FASTMATH_SEPARATE`, the digest the SHA-256 of the source.
+    A kernel imports the helpers from it instead of holding a copy, so numba compiles a helper once
+    for every structure that calls it (the GP's update was 2-5 s of each GP kernel's compile); an
+    edit to the text gives another module, hence another kernel source.
+
+    One module per rounding: a function numba compiles for a caller inherits the caller's fastmath
+    flags where it sets none (``Flags.inherit_if_not_set``), and its compiled code then serves every
+    caller of that signature: shared by both roundings, a helper first compiled for a fused kernel
+    would round a separate kernel's runs as fused (and which came first would decide)."""
+    flags = sorted(FASTMATH if fused else FASTMATH_SEPARATE)
+    source = _HELPER_HEADER + f"# called by kernels compiled with fastmath={flags!r} only\n" + text
     return hashlib.sha256(source.encode()).hexdigest(), source
 
 
-def helper_modules(lay: "Layout") -> list[tuple[str, str]]:
+def helper_modules(lay: "Layout", fused: bool) -> list[tuple[str, str]]:
     """:func:`helper_module` of every distinct ``helpers()`` text of the layout's blocks."""
-    return [helper_module(text) for text in dict.fromkeys(f.block.helpers() for f in lay.flat if f.block.helpers())]
+    return [helper_module(text, fused)
+            for text in dict.fromkeys(f.block.helpers() for f in lay.flat if f.block.helpers())]
 
 
 #: the functions a helper module defines (at its top level)
@@ -307,7 +315,7 @@ def generate(lay: Layout, integrator: str = "rk4", fused: bool = True, extra_ker
               "import math\n\nimport numpy as np\nfrom numba import njit\n\n"
               f"FASTMATH = set({sorted(FASTMATH if fused else FASTMATH_SEPARATE)!r})\n")
     imports = "".join(f"from {module_name(HELPER_PREFIX, digest)} import {', '.join(_DEFINED.findall(text))}\n"
-                      for digest, text in helper_modules(lay))
+                      for digest, text in helper_modules(lay, fused))
     source = header + imports + HELPERS + _kernel(lay, integrator) + extra_kernels
     # drop the blank lines empty slots leave
     return "\n".join(line for line in source.split("\n") if line.strip()) + "\n"
