@@ -346,3 +346,33 @@ def test_loading_a_kernel_marks_it_used_and_keeps_the_time_numba_checks(tmp_path
     after = os.stat(path)
     assert after.st_mtime_ns == before.st_mtime_ns              # numba's stamp of the source unchanged
     assert after.st_atime > time.time() - 60 > before.st_atime  # the use recorded
+
+
+# -- the compile lock never stops a run ----------------------------------------------------
+def test_the_compile_lock_gives_up_on_a_stuck_holder_and_on_a_file_system_without_locks(tmp_path, monkeypatch):
+    import errno
+    import fcntl
+
+    from fsmrac_cli.simulation import engine
+
+    module = tmp_path / "fsmrac_kernel_x.py"
+    module.write_text("x = 1\n")
+    holder = open(module, "rb")
+    fcntl.flock(holder, fcntl.LOCK_EX)  # another open file holds it (a stopped process, say)
+    monkeypatch.setattr(engine, "LOCK_WAIT_SECONDS", 0.2)
+    start = time.monotonic()
+    with engine._exclusive(module) as lock:
+        waited = time.monotonic() - start
+    assert 0.2 <= waited < 5.0 and lock.file.closed
+    holder.close()
+
+    def no_locks(*args):
+        raise OSError(errno.ENOLCK, "No locks available")
+
+    monkeypatch.setattr(fcntl, "flock", no_locks)
+    start = time.monotonic()
+    with engine._exclusive(module):
+        pass
+    assert time.monotonic() - start < 0.1
+    with engine._exclusive(tmp_path / "gone.py") as lock:  # the module removed meanwhile: no lock
+        assert lock.file is None

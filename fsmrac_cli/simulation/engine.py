@@ -214,6 +214,8 @@ class _exclusive:
                 if time.monotonic() > deadline:
                     return self
                 time.sleep(0.05)
+            except OSError:  # a file system without locks (ENOLCK on some network mounts): go on without
+                return self
 
     def __exit__(self, *exc):
         if self.file is not None:
