@@ -376,3 +376,21 @@ def test_the_compile_lock_gives_up_on_a_stuck_holder_and_on_a_file_system_withou
     assert time.monotonic() - start < 0.1
     with engine._exclusive(tmp_path / "gone.py") as lock:  # the module removed meanwhile: no lock
         assert lock.file is None
+
+
+def test_a_module_pruned_between_the_check_and_the_import_is_written_again(tmp_path, monkeypatch):
+    from fsmrac_cli.simulation import engine
+
+    monkeypatch.setenv("FSMRAC_KERNEL_CACHE", str(tmp_path))
+    _, path = engine.load_generated("x = 41\n", "1" * 64, prefix="fsmrac_probe")
+    monkeypatch.delitem(sys.modules, path.stem)
+    real = engine.importlib.util.spec_from_file_location
+
+    def pruned_meanwhile(name, location):  # another process removes the file after the existence check
+        Path(location).unlink(missing_ok=True)
+        monkeypatch.setattr(engine.importlib.util, "spec_from_file_location", real)
+        return real(name, location)
+
+    monkeypatch.setattr(engine.importlib.util, "spec_from_file_location", pruned_meanwhile)
+    module, again = engine.load_generated("x = 41\n", "1" * 64, prefix="fsmrac_probe")
+    assert again == path and path.read_text() == "x = 41\n" and module.x == 41

@@ -227,24 +227,31 @@ def load_generated(source: str, digest: str, prefix: str = "fsmrac_kernel"):
     """``(module, path)``: ``source`` written once as ``<prefix>_<digest[:24]>.py`` in :func:`cache_dir`
     (atomically) and imported once per process. A module-level ``@njit(cache=True)`` function of it
     is cached by numba on disk like any other; ``digest`` must cover everything its code depends on."""
+    from ..caches import mark_used, prune_kernels
+
     directory = cache_dir()
     directory.mkdir(parents=True, exist_ok=True)
     name = module_name(prefix, digest)
     path = directory / f"{name}.py"
-    if not path.exists():
-        from ..caches import prune_kernels
-
-        prune_kernels(directory)  # a new structure: the least recently used ones go past a count
-        tmp = directory / f".{path.name}.{os.getpid()}.tmp"
-        tmp.write_text(source)
-        os.replace(tmp, path)
-    module = sys.modules.get(name)
-    if module is None:
-        from ..caches import mark_used
-
+    for attempt in (1, 2):
+        if not path.exists():
+            prune_kernels(directory)  # a new structure: the least recently used ones go past a count
+            tmp = directory / f".{path.name}.{os.getpid()}.tmp"
+            tmp.write_text(source)
+            os.replace(tmp, path)
+        module = sys.modules.get(name)
+        if module is not None:
+            return module, path
         mark_used(path)
         spec = importlib.util.spec_from_file_location(name, path)
         module = importlib.util.module_from_spec(spec)
         sys.modules[name] = module
-        spec.loader.exec_module(module)
-    return module, path
+        try:
+            spec.loader.exec_module(module)
+        except FileNotFoundError:  # another process's prune removed it between the two lines above
+            del sys.modules[name]
+            if attempt == 2:
+                raise
+            continue
+        return module, path
+    raise AssertionError("unreachable")
