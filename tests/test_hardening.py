@@ -361,9 +361,9 @@ def test_the_compile_lock_gives_up_on_a_stuck_holder_and_on_a_file_system_withou
     fcntl.flock(holder, fcntl.LOCK_EX)  # another open file holds it (a stopped process, say)
     monkeypatch.setattr(engine, "LOCK_WAIT_SECONDS", 0.2)
     start = time.monotonic()
-    with engine._exclusive(module) as lock:
+    with engine._exclusive(module) as held:
         waited = time.monotonic() - start
-    assert 0.2 <= waited < 5.0 and lock.file.closed
+    assert 0.2 <= waited < 5.0 and held.closed
     holder.close()
 
     def no_locks(*args):
@@ -374,8 +374,8 @@ def test_the_compile_lock_gives_up_on_a_stuck_holder_and_on_a_file_system_withou
     with engine._exclusive(module):
         pass
     assert time.monotonic() - start < 0.1
-    with engine._exclusive(tmp_path / "gone.py") as lock:  # the module removed meanwhile: no lock
-        assert lock.file is None
+    with engine._exclusive(tmp_path / "gone.py") as held:  # the module removed meanwhile: no lock
+        assert held is None
 
 
 def test_a_module_pruned_between_the_check_and_the_import_is_written_again(tmp_path, monkeypatch):

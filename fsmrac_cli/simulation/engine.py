@@ -36,6 +36,7 @@ that diverges inside a batch).
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import importlib.util
 import inspect
@@ -188,39 +189,33 @@ def compiled_for(flat: list[Flat], integrator: str = "rk4", fused: bool = True) 
 LOCK_WAIT_SECONDS = 300.0
 
 
-class _exclusive:
-    """An exclusive advisory lock (``flock``) on ``path``, released on exit or when the process ends
-    (a kill too); gives up waiting after LOCK_WAIT_SECONDS (a stopped holder); no lock where the
-    platform has no ``fcntl``: concurrent compiles are then only work done twice."""
+@contextlib.contextmanager
+def _exclusive(path: Path):
+    """An exclusive advisory lock (``flock``) on ``path`` held inside the block; yields the open
+    file, or None where no lock is taken. It is released on exit or when the process ends (a kill
+    too); waiting gives up after LOCK_WAIT_SECONDS (a stopped holder); there is none without
+    ``fcntl``, without the file (a cache cleaned meanwhile) or where the file system refuses locks
+    (ENOLCK on some network mounts): concurrent compiles are then only work done twice."""
+    try:
+        import fcntl
 
-    def __init__(self, path: Path):
-        self.path, self.file = path, None
-
-    def __enter__(self):
-        try:
-            import fcntl
-        except ImportError:
-            return self
-        try:
-            self.file = open(self.path, "rb")
-        except OSError:  # the module file deleted meanwhile (a cache cleaned): no lock to take
-            return self
+        held = open(path, "rb")
+    except (ImportError, OSError):
+        yield None
+        return
+    with held:
         deadline = time.monotonic() + LOCK_WAIT_SECONDS
         while True:
             try:
-                fcntl.flock(self.file, fcntl.LOCK_EX | fcntl.LOCK_NB)
-                return self
-            except BlockingIOError:
+                fcntl.flock(held, fcntl.LOCK_EX | fcntl.LOCK_NB)
+                break
+            except BlockingIOError:  # held by another process
                 if time.monotonic() > deadline:
-                    return self
+                    break
                 time.sleep(0.05)
-            except OSError:  # a file system without locks (ENOLCK on some network mounts): go on without
-                return self
-
-    def __exit__(self, *exc):
-        if self.file is not None:
-            self.file.close()  # closing releases the lock
-        return False
+            except OSError:  # no locks on this file system
+                break
+        yield held  # closing the file releases the lock
 
 
 def load_generated(source: str, digest: str, prefix: str = "fsmrac_kernel"):
@@ -233,25 +228,32 @@ def load_generated(source: str, digest: str, prefix: str = "fsmrac_kernel"):
     directory.mkdir(parents=True, exist_ok=True)
     name = module_name(prefix, digest)
     path = directory / f"{name}.py"
-    for attempt in (1, 2):
-        if not path.exists():
-            prune_kernels(directory)  # a new structure: the least recently used ones go past a count
-            tmp = directory / f".{path.name}.{os.getpid()}.tmp"
-            tmp.write_text(source)
-            os.replace(tmp, path)
-        module = sys.modules.get(name)
-        if module is not None:
-            return module, path
-        mark_used(path)
+
+    def write() -> None:
+        prune_kernels(directory)  # a new structure: the least recently used ones go past a count
+        tmp = directory / f".{path.name}.{os.getpid()}.tmp"
+        tmp.write_text(source)
+        os.replace(tmp, path)
+
+    def import_it():
         spec = importlib.util.spec_from_file_location(name, path)
         module = importlib.util.module_from_spec(spec)
         sys.modules[name] = module
         try:
             spec.loader.exec_module(module)
-        except FileNotFoundError:  # another process's prune removed it between the two lines above
+        except BaseException:
             del sys.modules[name]
-            if attempt == 2:
-                raise
-            continue
-        return module, path
-    raise AssertionError("unreachable")
+            raise
+        return module
+
+    if not path.exists():
+        write()
+    module = sys.modules.get(name)
+    if module is None:
+        mark_used(path)
+        try:
+            module = import_it()
+        except FileNotFoundError:  # another process's prune removed it since the check above
+            write()
+            module = import_it()
+    return module, path
