@@ -188,7 +188,12 @@ def _fallback_numba_dir() -> Optional[Path]:
 def _enable_caching(self) -> None:
     """numba's ``Dispatcher.enable_caching``, which raises when no cache directory is
     writable, with a fallback: a writable directory (``NUMBA_CACHE_DIR``), else no cache
-    (numba's ``NullCache`` stays: the function is compiled in every process)."""
+    (numba's ``NullCache`` stays: the function is compiled in every process).
+
+    numba raises the same error for a function without a source file (code run by ``exec``,
+    an interactive session): no directory can cache it, so it runs uncached and the process's
+    cache directory is left alone (switching it made every later compile of the process, and
+    of the workers it starts, miss the cache its other processes share)."""
     try:
         _ORIGINAL(self)
         return
@@ -196,7 +201,9 @@ def _enable_caching(self) -> None:
         if "cannot cache function" not in str(exc):
             raise
     code = getattr(self.py_func, "__code__", None)
-    where = Path(code.co_filename).parent if code is not None else PACKAGE
+    if code is None or not Path(code.co_filename).is_file():
+        return
+    where = Path(code.co_filename).parent
     if not _STATE["fallback_tried"]:
         _STATE["fallback_tried"] = True
         directory = _fallback_numba_dir()

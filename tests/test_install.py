@@ -172,6 +172,27 @@ def test_with_no_writable_directory_numba_functions_run_uncached_with_a_warning(
     assert capsys.readouterr().err == ""
 
 
+def test_a_function_without_a_source_file_runs_uncached_and_leaves_the_cache_directory(monkeypatch, capsys):
+    """numba cannot cache code run by exec anywhere: that is no reason to move the process's cache
+    (it did: every later compile of the process and its workers then missed the shared cache)."""
+    from numba.core import config as numba_config
+    from numba.core.caching import NullCache
+
+    monkeypatch.setattr(caches, "_STATE", {"fallback_tried": False, "fallback": None, "uncached": False})
+    before = (numba_config.CACHE_DIR, os.environ.get("NUMBA_CACHE_DIR"))
+    monkeypatch.setattr(numba_config, "CACHE_DIR", before[0])  # restored should the test fail
+    if before[1] is None:
+        monkeypatch.delenv("NUMBA_CACHE_DIR", raising=False)
+    else:
+        monkeypatch.setenv("NUMBA_CACHE_DIR", before[1])
+    scope: dict = {"njit": caches.njit}
+    exec("@njit(cache=True)\ndef thrice(x):\n    return 3.0 * x\n", scope)
+    assert scope["thrice"](1.5) == 4.5 and isinstance(scope["thrice"]._cache, NullCache)
+    assert (numba_config.CACHE_DIR, os.environ.get("NUMBA_CACHE_DIR")) == before
+    assert caches._STATE == {"fallback_tried": False, "fallback": None, "uncached": False}
+    assert capsys.readouterr().err == ""
+
+
 def test_the_kernel_directory_falls_back_to_a_private_temporary_directory(tmp_path, monkeypatch, capsys):
     blocked = tmp_path / "file"
     blocked.write_text("a file, so nothing can be made below it")
