@@ -44,6 +44,28 @@ def test_cartesian_product_and_seeds(tmp_path):
     assert run.scenario.duration == 1.0 and run.scenario.output.plots is False
 
 
+def test_runs_share_their_equal_sections_and_each_stays_its_own_scenario(tmp_path):
+    """A sweep's runs hold one object per distinct section (spec.share_sections), and their job
+    dicts one dict per section object (spec.job_dict): what the forked workers count again in
+    their resident memory. Sharing changes no value of any run."""
+    from fsmrac_cli.config import validate_scenario
+    from fsmrac_cli.sweep.spec import job_dict
+
+    spec = load_sweep(CONFIGS / "challenge.yaml", ["actuator.omega=40,50"], "0:3", SHORT, tmp_path)
+    runs = {(r.point["actuator.omega"], r.seed): r.scenario for r in spec.runs}
+    assert runs[40, 0].plant is runs[50, 2].plant and runs[40, 0].controller is runs[40, 1].controller
+    assert runs[40, 0].actuator is runs[40, 2].actuator and runs[40, 0].actuator is not runs[50, 0].actuator
+    assert runs[40, 0].disturbance is runs[50, 0].disturbance and runs[40, 0].disturbance is not runs[40, 1].disturbance
+    assert [r.scenario.disturbance.seed for r in spec.runs] == [0, 1, 2, 0, 1, 2]
+    assert len({r.scenario.name for r in spec.runs}) == 6
+    for run in spec.runs:  # each is the scenario its own dict validates to
+        assert validate_scenario(run.scenario.to_dict(), tmp_path / "x.yaml") == run.scenario
+    dumped: dict = {}
+    jobs = [job_dict(r.scenario, dumped) for r in spec.runs]
+    assert [json.dumps(j) for j in jobs] == [json.dumps(r.scenario.to_dict()) for r in spec.runs]  # keys in order too
+    assert jobs[0]["plant"] is jobs[5]["plant"] and jobs[0]["noise"] is not jobs[1]["noise"]
+
+
 def test_bad_point_is_reported_before_running(tmp_path):
     with pytest.raises(ConfigError, match=r"sample_time: must be an integer multiple.*sweep point sample_time=0.00015"):
         load_sweep(CONFIGS / "challenge.yaml", ["sample_time=1e-4,1.5e-4"], None, SHORT, tmp_path)

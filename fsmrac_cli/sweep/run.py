@@ -14,7 +14,7 @@ from .. import __version__
 from ..quantities import point_words
 from ..storage import check_writable, clean_stale_in
 from .execute import execute, read_records, read_row
-from .spec import SweepSpec
+from .spec import SweepSpec, job_dict
 from .summary import write_csv, write_hdf5, write_netcdf
 
 
@@ -44,12 +44,13 @@ def run_sweep(spec: SweepSpec, workers: Optional[int] = None, scheduler: Optiona
     recorded = read_records(runs_dir)
     results: dict[str, dict] = {}
     jobs = []
+    dumped: dict = {}  # one dict per shared section (spec.job_dict)
     for run in spec.runs:
         path = runs_dir / f"{run.key}.h5"
         row = recorded.get(run.key) or (read_row(path) if path.exists() else None)
         if row is not None:
             results[run.key] = row
-        jobs.append((run.key, run.scenario.to_dict(), str(path)))
+        jobs.append((run.key, job_dict(run.scenario, dumped), str(path)))
     skipped = len(results)
     total = len(spec.runs)
     if progress:

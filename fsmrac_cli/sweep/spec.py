@@ -193,6 +193,37 @@ def parse_seeds(raw: Any, where: str = "--seeds", max_runs: int = MAX_RUNS, _tex
     raise ConfigError(f"{where}: cannot read {short(text)}. {usage}.")
 
 
+def share_sections(scenario: Scenario, name: str, pool: dict) -> Scenario:
+    """``scenario`` named ``name``, each frozen section replaced by an equal one already in
+    ``pool`` (equal by type and JSON form), or added to it. Runs of a sweep differ in a seed or
+    an axis value, so they share most sections: a 1000-run sweep held 10 kB a run (model and job
+    dict), which every forked worker counts again in its resident memory."""
+    sections = {}
+    for field in type(scenario).model_fields:
+        section = getattr(scenario, field)
+        if hasattr(section, "model_dump_json"):
+            sections[field] = pool.setdefault((type(section).__qualname__, section.model_dump_json()), section)
+    return scenario.model_copy(update={"name": name, **sections})
+
+
+def job_dict(scenario: Scenario, dumped: dict) -> dict:
+    """``scenario.to_dict()`` with one dict per section object (``dumped``: ``id(section) ->
+    (section, its dict)``), so the job dicts of runs sharing sections (:func:`share_sections`)
+    share them too; they are read-only."""
+    out = scenario.model_dump(mode="json", serialize_as_any=True, exclude=set(_section_fields(scenario)))
+    for field in _section_fields(scenario):
+        section = getattr(scenario, field)
+        hit = dumped.get(id(section))
+        if hit is None:
+            hit = dumped[id(section)] = (section, section.model_dump(mode="json", serialize_as_any=True))
+        out[field] = hit[1]
+    return {field: out[field] for field in type(scenario).model_fields if field in out}
+
+
+def _section_fields(scenario: Scenario) -> list[str]:
+    return [field for field in type(scenario).model_fields if hasattr(getattr(scenario, field), "model_dump_json")]
+
+
 @dataclass(frozen=True)
 class RunSpec:
     """One run of a sweep: its resolved scenario and where it sits in the grid."""
@@ -237,6 +268,7 @@ class SweepSpec:
         values = [axis.values for axis in self.axes] or [()]
         combos = itertools.product(*values) if self.axes else [()]
         seen: dict[str, RunSpec] = {}
+        sections: dict = {}
         for combo in combos:
             point = {axis.key: value for axis, value in zip(self.axes, combo)}
             for seed in self.seeds or (None,):
@@ -254,8 +286,9 @@ class SweepSpec:
                     problems.append(f"{exc} (sweep point {where}{'' if seed is None else f', seed {seed}'})")
                     continue
                 key = run_identity(scenario)[:16]
-                scenario = scenario.model_copy(update={"name": f"{self.name}-{key[:10]}"})
-                seen.setdefault(key, RunSpec(scenario, point, seed, key))
+                if key not in seen:
+                    scenario = share_sections(scenario, f"{self.name}-{key[:10]}", sections)
+                    seen[key] = RunSpec(scenario, point, seed, key)
         if problems:
             problems = list(dict.fromkeys(problems))
             more = f"\n... and {len(problems) - 5} more problems like these" if len(problems) > 5 else ""

@@ -26,7 +26,7 @@ import numpy as np
 
 from ...storage import atomic_path, check_writable
 from ...sweep.spec import Axis as SweepAxis
-from ...sweep.spec import SweepSpec
+from ...sweep.spec import SweepSpec, job_dict
 from .protocol import (Law, Point, PointScore, Protocol, choose, extensions, nearest, overrides, point_text,
                        points)
 
@@ -73,6 +73,7 @@ class Runner:
 
         rows: dict[str, dict] = {}
         jobs, seen = [], set()
+        dumped: dict = {}  # one dict per shared section (sweep.spec.job_dict)
         recorded = read_records(self.runs_dir)
         for spec in specs:
             for run in spec.runs:
@@ -84,7 +85,7 @@ class Runner:
                     rows[run.key] = row
                 else:
                     seen.add(run.key)
-                    jobs.append((run.key, run.scenario.to_dict(), str(path)))
+                    jobs.append((run.key, job_dict(run.scenario, dumped), str(path)))
         self.log(f"study laws, {what}: {len(jobs)} runs to do, {len(rows)} already complete")
         self.done += len(rows)
         self.ran += len(jobs)
