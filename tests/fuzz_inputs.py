@@ -27,6 +27,9 @@ from typing import Optional
 import yaml
 
 SEED = 13
+#: libyaml's emitter where PyYAML has it: the same text as the pure-Python one for every case
+#: (checked), in a quarter of the time; the cases are made at collection, in every pytest worker
+_DUMPER = getattr(yaml, "CSafeDumper", yaml.SafeDumper)
 
 BASE = {
     "name": "fuzz",
@@ -113,7 +116,7 @@ class Case:
 
 
 def _dump(data) -> bytes:
-    return yaml.safe_dump(data, sort_keys=False).encode()
+    return yaml.dump(data, Dumper=_DUMPER, sort_keys=False).encode()
 
 
 def _set_path(data: dict, dotted: str, raw_yaml: str) -> dict:
@@ -123,7 +126,7 @@ def _set_path(data: dict, dotted: str, raw_yaml: str) -> dict:
     for part in parts[:-1]:
         node = node.setdefault(part, {})
     node[parts[-1]] = _PLACEHOLDER
-    text = yaml.safe_dump(data, sort_keys=False)
+    text = yaml.dump(data, Dumper=_DUMPER, sort_keys=False)
     return text.replace(_PLACEHOLDER, raw_yaml)
 
 

@@ -293,8 +293,9 @@ def test_the_gp_law_runs_through_run_sweep_batch_and_margins(tmp_path):
     batch = runner.invoke(app, ["batch", str(law), "--out", str(tmp_path / "batch"), "--workers", "1",
                                 "--no-progress"])
     assert batch.exit_code == 0, batch.output
-    margins = runner.invoke(app, ["margins", str(law), "--only", "delay_measurement", "--workers", "1", "--json",
+    margins = runner.invoke(app, ["margins", str(law), "--only", "effectiveness_up", "--workers", "1", "--json",
                                   "--no-progress"])
     assert margins.exit_code == 0, margins.output
-    measured = json.loads(margins.stdout)["margins"]["delay_measurement"]
+    measured = json.loads(margins.stdout)["margins"]["effectiveness_up"]  # a data value: no new kernel
     assert 0.0 < measured["bracket"][0] <= measured["margin"] < measured["bracket"][1]
+    assert measured["margin"] == pytest.approx(4.04, abs=0.05)  # x L_delta, over this 1 s run

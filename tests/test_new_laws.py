@@ -45,22 +45,26 @@ def test_ocm_against_reference(nominal):
     assert np.max(np.abs(result.weights)) > 1e-3
 
 
+#: the composite law's set-up: a basis the command excites well ([phi, p], a 0.5 Hz sine)
+PHI_P = {"kind": "adaptive", "gamma": 50.0, "basis": [{"kind": "state", "terms": ["phi", "p"]}]}
+SINE = {"duration": 3.0, "noise": {"kind": "none"}, "command": {"kind": "sine", "amplitude_deg": 20.0, "frequency_hz": 0.5}}
+
+
 @pytest.mark.parametrize("memory", ["instant", "finite_excitation"])
-def test_composite_with_zero_gain_is_the_plain_law(plain, memory):
-    controller = {**STATE, "update": {"kind": "composite", "gamma_c": 0.0, "memory": memory}}
-    _traces_equal(simulate(make(duration=3.0, controller=controller)), plain)
+def test_composite_with_zero_gain_is_the_plain_law(memory):
+    """On the reference test's set-up (its structures: gains are data, so no new kernel)."""
+    composite, *_ = _every_sample({**PHI_P, "update": {"kind": "composite", "gamma_c": 0.0, "tau": 0.01,
+                                                       "memory": memory}}, **SINE)
+    _traces_equal(composite, _every_sample(PHI_P, **SINE)[0])
 
 
 @pytest.mark.parametrize("memory", ["instant", "finite_excitation"])
 def test_composite_against_reference(memory):
-    """On a basis the command excites well ([phi, p], a 0.5 Hz sine): the memory's smallest
-    eigenvalue is far above rounding, so its save/keep decisions are the reference's."""
-    gamma, gamma_c, tau = 50.0, 20.0, 0.01
+    """On a basis the command excites well: the memory's smallest eigenvalue is far above
+    rounding, so its save/keep decisions are the reference's."""
+    gamma, gamma_c, tau = PHI_P["gamma"], 20.0, 0.01
     update = {"kind": "composite", "gamma_c": gamma_c, "tau": tau, "memory": memory}
-    controller = {"kind": "adaptive", "gamma": gamma, "basis": [{"kind": "state", "terms": ["phi", "p"]}],
-                  "update": update}
-    result, sig, s, _ = _every_sample(controller, duration=3.0, noise={"kind": "none"},
-                                      command={"kind": "sine", "amplitude_deg": 20.0, "frequency_hz": 0.5})
+    result, sig, s, _ = _every_sample({**PHI_P, "update": update}, **SINE)
     ref = CompositeReference(2, gamma, gamma_c, tau, 1e-3, 1.0, memory)
     errors = []
 
