@@ -66,6 +66,37 @@ def test_runs_share_their_equal_sections_and_each_stays_its_own_scenario(tmp_pat
     assert jobs[0]["plant"] is jobs[5]["plant"] and jobs[0]["noise"] is not jobs[1]["noise"]
 
 
+def test_sections_equal_in_json_but_not_in_value_are_not_shared():
+    """A field typed as a base class that holds a subclass dumps the base's fields only: two
+    such sections read alike in JSON and must still stay apart."""
+    from pydantic import BaseModel, ConfigDict
+
+    from fsmrac_cli.sweep.spec import share_sections
+
+    class Part(BaseModel):
+        model_config = ConfigDict(frozen=True)
+        kind: str = "part"
+
+    class Gain(Part):
+        gain: float = 1.0
+
+    class Holder(BaseModel):
+        model_config = ConfigDict(frozen=True)
+        part: Part
+
+    class Run(BaseModel):
+        model_config = ConfigDict(frozen=True)
+        name: str
+        held: Holder
+
+    pool: dict = {}
+    one, two, again = (share_sections(Run(name="r", held=Holder(part=Gain(gain=g))), f"r{g}", pool)
+                       for g in (1.0, 2.0, 1.0))
+    assert one.held.model_dump_json() == two.held.model_dump_json()  # the JSON cannot tell them apart
+    assert (one.held.part.gain, two.held.part.gain, again.held.part.gain) == (1.0, 2.0, 1.0)
+    assert again.held is one.held and two.held is not one.held and again.name == "r1.0"
+
+
 def test_bad_point_is_reported_before_running(tmp_path):
     with pytest.raises(ConfigError, match=r"sample_time: must be an integer multiple.*sweep point sample_time=0.00015"):
         load_sweep(CONFIGS / "challenge.yaml", ["sample_time=1e-4,1.5e-4"], None, SHORT, tmp_path)

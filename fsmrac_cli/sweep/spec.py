@@ -202,7 +202,10 @@ def share_sections(scenario: Scenario, name: str, pool: dict) -> Scenario:
     for field in type(scenario).model_fields:
         section = getattr(scenario, field)
         if hasattr(section, "model_dump_json"):
-            sections[field] = pool.setdefault((type(section).__qualname__, section.model_dump_json()), section)
+            pooled = pool.setdefault((type(section), section.model_dump_json()), section)
+            # equal JSON is not enough where a field typed as a base class holds a subclass (its
+            # own fields are left out of this dump): only an equal model is shared
+            sections[field] = pooled if pooled == section else section
     return scenario.model_copy(update={"name": name, **sections})
 
 
