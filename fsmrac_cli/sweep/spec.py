@@ -195,17 +195,16 @@ def parse_seeds(raw: Any, where: str = "--seeds", max_runs: int = MAX_RUNS, _tex
 
 def share_sections(scenario: Scenario, name: str, pool: dict) -> Scenario:
     """``scenario`` named ``name``, each frozen section replaced by an equal one already in
-    ``pool`` (equal by type and JSON form), or added to it. Runs of a sweep differ in a seed or
-    an axis value, so they share most sections: a 1000-run sweep held 10 kB a run (model and job
-    dict), which every forked worker counts again in its resident memory."""
+    ``pool`` (looked up by its class and JSON form), or added to it. Runs of a sweep differ in a
+    seed or an axis value, so they share most sections: a 1000-run sweep held 10 kB a run (model
+    and job dict), which every forked worker counts again in its resident memory."""
     sections = {}
-    for field in type(scenario).model_fields:
+    for field in _section_fields(scenario):
         section = getattr(scenario, field)
-        if hasattr(section, "model_dump_json"):
-            pooled = pool.setdefault((type(section), section.model_dump_json()), section)
-            # equal JSON is not enough where a field typed as a base class holds a subclass (its
-            # own fields are left out of this dump): only an equal model is shared
-            sections[field] = pooled if pooled == section else section
+        pooled = pool.setdefault((type(section), section.model_dump_json()), section)
+        # equal JSON is not enough where a field typed as a base class holds a subclass (its
+        # own fields are left out of this dump): only an equal model is shared
+        sections[field] = pooled if pooled == section else section
     return scenario.model_copy(update={"name": name, **sections})
 
 
@@ -213,8 +212,9 @@ def job_dict(scenario: Scenario, dumped: dict) -> dict:
     """``scenario.to_dict()`` with one dict per section object (``dumped``: ``id(section) ->
     (section, its dict)``), so the job dicts of runs sharing sections (:func:`share_sections`)
     share them too; they are read-only."""
-    out = scenario.model_dump(mode="json", serialize_as_any=True, exclude=set(_section_fields(scenario)))
-    for field in _section_fields(scenario):
+    fields = _section_fields(scenario)
+    out = scenario.model_dump(mode="json", serialize_as_any=True, exclude=set(fields))
+    for field in fields:
         section = getattr(scenario, field)
         hit = dumped.get(id(section))
         if hit is None:
@@ -224,6 +224,7 @@ def job_dict(scenario: Scenario, dumped: dict) -> dict:
 
 
 def _section_fields(scenario: Scenario) -> list[str]:
+    """The fields of ``scenario`` that hold a section (a frozen model), in field order."""
     return [field for field in type(scenario).model_fields if hasattr(getattr(scenario, field), "model_dump_json")]
 
 
