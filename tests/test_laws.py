@@ -172,7 +172,9 @@ def test_concurrent_learning_against_reference():
 
 def test_rbf_basis_compiled_equals_numpy():
     config = {"kind": "rbf", "grid": {"phi": [-0.2, 0.2, 3], "p": [-0.1, 0.1, 3]}, "width": [0.2, 0.1], "bias": True}
-    result, sig, *_ = _every_sample({"kind": "adaptive", "gamma": 0.01, "basis": [config]})
+    # with rbf_emod.yaml's update: the same structure as that config's (sizes are data), no kernel of its own
+    result, sig, *_ = _every_sample({"kind": "adaptive", "gamma": 0.01, "basis": [config],
+                                     "update": {"kind": "e_modification", "sigma_e": 1.0}})
     rbf = RbfBasisConfig(**config)
     betas = rbf_features(sig["measured_roll_angle"], sig["measured_roll_rate"], rbf.centre_array(), rbf.width_pair(),
                          True)
