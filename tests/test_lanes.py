@@ -126,6 +126,21 @@ def test_the_lane_loop_is_innermost_and_temporaries_of_one_loop_stay_registers()
     assert "ctl_W__0" not in simd and "run__0" not in simd
 
 
+def test_a_run_alone_advances_the_harmonics_in_the_loop_that_reads_them_and_a_batch_once_for_its_lanes():
+    """The Fourier basis's sample_alone: kernel_1 advances each harmonic right after the basis reads
+    it (one pass), the SIMD kernel after all lanes (batch-wide code, once per sample); the batch tests
+    above hold the two bit for bit."""
+    source = runner.run_data(prepare(make(duration=1.0, simulation=SEPARATE))).compiled.source
+    one = source[source.index("def kernel_1("):source.index(f"def kernel_{SIMD_LANES}(")]
+    simd = source[source.index(f"def kernel_{SIMD_LANES}("):]
+    advance = "ctl1_hc[q] = c * ctl1_rc[q] - sn * ctl1_rs[q]"
+    assert one.count(advance) == 1 and simd.count(advance) == 1
+    assert re.search(r"ctl_uad__0 \+= ctl_W__0\[0 \+ 1 \+ q\] \* c \+ ctl_W__0\[0 \+ 1 \+ ctl1_N \+ q\] \* sn\n"
+                     r"\s+" + re.escape(advance), one)
+    assert re.search(r"\n(\s+)for q in range\(ctl1_N\):\n\1    c = ctl1_hc\[q\]\n\1    sn = ctl1_hs\[q\]\n\1    "
+                     + re.escape(advance), simd)
+
+
 def test_the_branch_free_row_lookup_equals_table_value_bit_for_bit():
     """The SIMD kernel's table lookup against the scalar kernel's, inside, at the held end, past it,
     on one-entry and empty tables."""

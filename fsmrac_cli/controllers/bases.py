@@ -104,6 +104,23 @@ def fourier_basis_labels(n: int) -> tuple[str, ...]:
     return ("1",) + tuple(f"cos{k}" for k in range(1, n + 1)) + tuple(f"sin{k}" for k in range(1, n + 1))
 
 
+#: one sample's advance of every harmonic by its rotation (cos, sin of (q + 1) omega0 dt), exact
+#: in exact arithmetic; re-anchored every RESYNC_SAMPLES samples (shared_sample)
+_ADVANCE = ("    {hc}[q] = c * {rc}[q] - sn * {rs}[q]\n"
+            "    {hs}[q] = sn * {rc}[q] + c * {rs}[q]")
+
+
+def _evaluate(cos: str, sin: str, before: str = "", after: str = "") -> str:
+    """The Fourier part of beta and its share of uad = W' beta (4.38), with the harmonics' values
+    read as ``cos`` and ``sin`` (``before`` binds them, ``after`` runs at the end of the loop)."""
+    return ("{beta}[{off}] = 1.0\n"
+            "{uad} += {W}[{off}]\n"
+            "for q in range({N}):\n" + before +
+            f"    {{beta}}[{{off}} + 1 + q] = {cos}\n"
+            f"    {{beta}}[{{off}} + 1 + {{N}} + q] = {sin}\n"
+            f"    {{uad}} += {{W}}[{{off}} + 1 + q] * {cos} + {{W}}[{{off}} + 1 + {{N}} + q] * {sin}" + after)
+
+
 class FourierBasis(BasisPart):
     def __init__(self, config: FourierConfig) -> None:
         import math
@@ -135,21 +152,11 @@ class FourierBasis(BasisPart):
                 "        {hc}[q] = math.cos(angle)\n"
                 "        {hs}[q] = math.sin(angle)"
             ),
-            "sample": (
-                "{beta}[{off}] = 1.0\n"
-                "{uad} += {W}[{off}]\n"
-                "for q in range({N}):\n"
-                "    {beta}[{off} + 1 + q] = {hc}[q]\n"
-                "    {beta}[{off} + 1 + {N} + q] = {hs}[q]\n"
-                "    {uad} += {W}[{off} + 1 + q] * {hc}[q] + {W}[{off} + 1 + {N} + q] * {hs}[q]"
-            ),
-            "shared_sample_end": (
-                "for q in range({N}):\n"
-                "    c = {hc}[q]\n"
-                "    sn = {hs}[q]\n"
-                "    {hc}[q] = c * {rc}[q] - sn * {rs}[q]\n"
-                "    {hs}[q] = sn * {rc}[q] + c * {rs}[q]"
-            ),
+            "sample": _evaluate("{hc}[q]", "{hs}[q]"),
+            "shared_sample_end": "for q in range({N}):\n    c = {hc}[q]\n    sn = {hs}[q]\n" + _ADVANCE,
+            # a run alone (kernel_1) advances each harmonic in the loop that reads it: one pass over
+            # them instead of two, about 6 % of the challenge's kernel (docs/performance.md)
+            "sample_alone": _evaluate("c", "sn", "    c = {hc}[q]\n    sn = {hs}[q]\n", "\n" + _ADVANCE),
         }
 
     def norm2_at_zero_state(self):

@@ -36,6 +36,13 @@ Literal braces are doubled (``{{``). Slots (in loop order):
 ``shared_sample_end`` at each sample instant, after the runs (e.g. advance harmonics)
 ``shared_step``       every plant step, after the runs (e.g. the reference model)
 
+``sample_alone`` (optional) is a block's ``sample`` and ``shared_sample_end`` in one, for the
+kernel that runs one run after another (``kernel_1``), where a run's batch-wide states are its own
+copy: e.g. the Fourier basis advances each harmonic in the loop that reads it, one pass over them
+instead of two. It must compute the same values; only the batch-wide states it leaves after a
+run's last instant may differ (advanced once more), and nothing reads those. The batch kernel
+keeps the two slots apart (its batch-wide code runs once for all runs).
+
 Continuous states are integrated at the plant step by the scenario's
 ``simulation.integrator`` (classic RK4, or explicit Euler: one stage, at t): a
 block lists them in :meth:`Block.derivatives` (state name -> derivative
@@ -55,7 +62,7 @@ from typing import Callable, Optional
 import numpy as np
 
 SLOTS = ("shared_setup", "run_setup", "shared_sample", "sample", "instant", "accumulate", "step_pre",
-         "step_post", "shared_sample_end", "shared_step")
+         "step_post", "shared_sample_end", "shared_step", "sample_alone")
 
 
 @dataclass(frozen=True)

@@ -321,9 +321,10 @@ def generate(lay: Layout, integrator: str = "rk4", fused: bool = True, extra_ker
     return "\n".join(line for line in source.split("\n") if line.strip()) + "\n"
 
 
-def slot_code(lay: Layout, rd: Renderer, name: str, lane: Optional[int]) -> str:
+def slot_code(lay: Layout, rd: Renderer, name: str, lane: Optional[int], alone: bool = False) -> str:
     """The per-run code of slot ``name`` for ``lane``: every block's template in block order; for
-    ``sample``, sensors and controllers in block order and a block's sample_end after its parts."""
+    ``sample``, sensors and controllers in block order and a block's sample_end after its parts
+    (``alone``: a block's ``sample_alone`` where it has one, for ``kernel_1``)."""
     out = []
     if name == "sample":
         pending: list[tuple[int, Flat]] = []
@@ -331,7 +332,7 @@ def slot_code(lay: Layout, rd: Renderer, name: str, lane: Optional[int]) -> str:
             while pending and pending[-1][0] >= f.depth:
                 _, parent = pending.pop()
                 out.append(rd.render(parent, parent.block.sample_end(), None, lane))
-            code = f.block.code().get("sample", "")
+            code = f.block.code().get("sample_alone" if alone and "sample_alone" in f.block.code() else "sample", "")
             if code:
                 out.append(rd.render(f, code, None, lane))
             if f.block.sample_end():
@@ -347,9 +348,11 @@ def slot_code(lay: Layout, rd: Renderer, name: str, lane: Optional[int]) -> str:
     return "\n".join(t for t in out if t)
 
 
-def shared_slot_code(lay: Layout, rd: Renderer, name: str) -> str:
-    """The batch-wide code of slot ``name`` (once per step or sample, not per run)."""
-    return "\n".join(rd.render(f, f.block.code()[name]) for f in lay.flat if f.block.code().get(name))
+def shared_slot_code(lay: Layout, rd: Renderer, name: str, alone: bool = False) -> str:
+    """The batch-wide code of slot ``name`` (once per step or sample, not per run; ``alone``: for
+    ``kernel_1``, without the ``shared_sample_end`` of a block whose ``sample_alone`` holds it)."""
+    return "\n".join(rd.render(f, code[name]) for f in lay.flat for code in (f.block.code(),)
+                     if code.get(name) and not (alone and name == "shared_sample_end" and "sample_alone" in code))
 
 
 def load_lines(lay: Layout, l: int, L: int) -> list[str]:
@@ -419,7 +422,7 @@ def _kernel(lay: Layout, integrator: str) -> str:
     nl = "\n"
 
     def slot(name: str) -> str:
-        return slot_code(lay, rd, name, 0)
+        return slot_code(lay, rd, name, 0, alone=True)
 
     return loop_source(
         1, decorator="@njit(cache=True, fastmath=FASTMATH)",
@@ -431,7 +434,7 @@ def _kernel(lay: Layout, integrator: str) -> str:
         sample=nl.join(stream_lines(lay, 0) + [slot("sample")]),
         instant=nl.join([slot("instant"), slot("accumulate")]), record=nl.join(record_lines(lay, rd, 0)),
         step=nl.join([slot("step_pre"), INTEGRATORS[integrator](lay, rd), slot("step_post")]),
-        check=check_chain(lay, rd, 0), shared_sample_end=shared_slot_code(lay, rd, "shared_sample_end"),
+        check=check_chain(lay, rd, 0), shared_sample_end=shared_slot_code(lay, rd, "shared_sample_end", alone=True),
         shared_step=shared_slot_code(lay, rd, "shared_step"), store=nl.join(store_lines(lay, 0)))
 
 
