@@ -27,7 +27,7 @@ ROOT = Path(__file__).resolve().parents[1]
 
 from fsmrac_cli import peers  # noqa: E402
 from fsmrac_cli.config import load_scenario  # noqa: E402
-from fsmrac_cli.running import prepare, simulate  # noqa: E402
+from fsmrac_cli.running import prepare, runner, simulate  # noqa: E402
 
 FSMRAC = ROOT / "configs" / "challenge.yaml"
 MRAC = ROOT / "configs" / "mrac_challenge_step.yaml"
@@ -92,8 +92,9 @@ def kernel_rows(repeats: int):
     return rows
 
 
-def c_peer(repeats: int):
-    """benchmarks/c_loop.c built with cc -O3 -march=native, same inputs as the kernel (FS-MRAC)."""
+def c_library():
+    """benchmarks/c_loop.c built with cc -O3 -march=native and loaded (ctypes), or None without a C
+    compiler: ``fsmrac_loop`` (the algorithm) and ``fsmrac_loop_full`` (the kernel's whole work)."""
     import ctypes
     import shutil
 
@@ -109,6 +110,49 @@ def c_peer(repeats: int):
     lib.fsmrac_loop.restype = d
     lib.fsmrac_loop.argtypes = [n, d, n, arr, arr, arr, d, d, arr, n, d, arr, arr, arr, arr, d, d, d, d, d, d,
                                 n, d, arr, arr, arr, arr, arr, arr]
+    lib.fsmrac_loop_full.restype = n
+    lib.fsmrac_loop_full.argtypes = [n, d, n, n, arr, arr, d, arr, d, d, arr, n, d, arr, arr, arr, arr, d, d, d, d,
+                                     d, d, d, n, d, arr, arr, arr, arr, arr, arr, arr, arr, arr, arr]
+    return lib
+
+
+def c_full_loop(lib, overrides=()):
+    """The FS-MRAC scenario (``overrides`` applied) as ``fsmrac_loop_full`` runs it, on the kernel's own
+    inputs and parameters: (scenario, prepared, once), ``once()`` -> (seconds, stop, metrics, record,
+    weights), the record's columns those of the kernel's (time, command, p, phi, ...)."""
+    scenario = load_scenario(FSMRAC, ["output.plots=false", *overrides])
+    prepared = prepare(scenario)
+    law = prepared.law
+    nominal, fourier = law.nominal, law.basis_parts[0]
+    command, noise = peers._signals(prepared, scenario.n_steps // scenario.steps_per_sample + 1)
+    data = runner.run_data(prepared)
+    lay = data.compiled.layout
+    values = dict(zip([local for local, _, _ in lay.params], data.values("params")))
+    values.update(zip([local for local, _, _ in lay.sparams], data.values("sparams")))
+    limits = np.array([values[f"lim_max_{name}"] for name in ("phi", "p", "ail", "w2")])
+    rows = scenario.n_steps // scenario.output.decimate + 1
+
+    def once():
+        metrics, record, weights = np.zeros(10), np.zeros((rows, 13)), np.zeros((rows, law.n_basis))
+        work = [np.zeros(law.n_basis), np.zeros(law.n_basis)] + [np.zeros(fourier.N) for _ in range(4)]
+        start = time.perf_counter()
+        stop = lib.fsmrac_loop_full(
+            scenario.n_steps, scenario.plant_step, scenario.steps_per_sample, scenario.output.decimate, command,
+            noise, values["plant_L"], prepared.plant.wing_rock, prepared.actuator.omega, prepared.actuator.zeta,
+            prepared.disturbance.table, prepared.disturbance.table.size, prepared.disturbance.table_step,
+            np.ascontiguousarray(law.reference.A.ravel()), law.reference.B, nominal.k_plant, nominal.k_ref,
+            nominal.k_int, nominal.k_cmd, law.leak_a, law.leak_c, law.pb[0], law.pb[1], values["sens_integrate"],
+            fourier.N, fourier.omega0, limits, metrics, record, weights, *work)
+        return time.perf_counter() - start, stop, metrics, record, weights
+
+    return scenario, prepared, once
+
+
+def c_peer(repeats: int):
+    """The C loops beside the kernel (FS-MRAC), same inputs: times, differences, ratios in turn."""
+    lib = c_library()
+    if lib is None:
+        return None
     scenario = load_scenario(FSMRAC, ["output.plots=false", "output.decimate=1"])
     prepared = prepare(scenario)
     law = prepared.law
@@ -129,10 +173,20 @@ def c_peer(repeats: int):
                         *work)
         return time.perf_counter() - start, out
 
+    # the same loop with the kernel's whole work per step (norm, metrics, bounds, record), on the
+    # timed scenario itself (its own decimation): a comparison of equal work
+    full_scenario, full_prepared, once_full = c_full_loop(lib)
+
     once()
     seconds = statistics.median(once()[0] for _ in range(repeats))
     _, roll = once()
     delta = float(np.max(np.abs(simulate(scenario, prepared=prepared).signals["roll_angle"] - roll)))
+    once_full()
+    full_seconds = statistics.median(once_full()[0] for _ in range(repeats))
+    _, _, _, record, weights = once_full()
+    alone = simulate(full_scenario, prepared=full_prepared)
+    full_delta = max(float(np.max(np.abs(alone.signals["roll_angle"] - record[:, 3]))),
+                     float(np.max(np.abs(alone.weights - weights))))
     # the target beside its reference: kernel and C loop in turn in this process, ratio pair by pair
     # (pairing keeps the ratio meaningful when the machine's speed drifts)
     # (the default rounding, fused multiply-adds like the C loop's -O3 -march=native, and
@@ -142,17 +196,19 @@ def c_peer(repeats: int):
     timed_prepared = [prepare(s) for s in timed]
     for s, p in zip(timed, timed_prepared):
         simulate(s, prepared=p)
-    ratios: tuple[list, list] = ([], [])
+    ratios: tuple[list, list, list] = ([], [], [])
     for _ in range(repeats):
         for s, p, out in zip(timed, timed_prepared, ratios):
             kernel = simulate(s, prepared=p).kernel_seconds
             out.append(kernel / once()[0])
+        ratios[2].append(simulate(timed[0], prepared=timed_prepared[0]).kernel_seconds / once_full()[0])
 
     def median_of(calls: int = 5) -> float:
         """The C loop's median time now (for a target whose other side runs elsewhere)."""
         return statistics.median(once()[0] for _ in range(calls))
 
-    return scenario.n_steps, seconds, delta, statistics.median(ratios[0]), statistics.median(ratios[1]), median_of
+    return (scenario.n_steps, seconds, delta, statistics.median(ratios[0]), statistics.median(ratios[1]), median_of,
+            full_seconds, full_delta, statistics.median(ratios[2]))
 
 
 SUITE_CODE = """
@@ -424,12 +480,16 @@ def main() -> None:
               for label, steps, seconds, rate, loop, best in kernel]
     c_loop = c_peer(repeats)
     if c_loop is not None:
-        steps, seconds, delta, ratio, ratio_separate, c_timer = c_loop
+        steps, seconds, delta, ratio, ratio_separate, c_timer, full_seconds, full_delta, ratio_full = c_loop
         lines += [f"| same FS-MRAC loop in C (`benchmarks/c_loop.c`, cc -O3 -march=native) | {steps:,} | "
                   f"{seconds * 1e3:.1f} | {steps / seconds / 1e6:.2f} M | | max abs(delta roll angle) {delta:.1e} rad |",
+                  f"| the same in C with the kernel's whole work (`fsmrac_loop_full`: weight norm, every metric and "
+                  f"bound, the record) | {steps:,} | {full_seconds * 1e3:.1f} | {steps / full_seconds / 1e6:.2f} M | | "
+                  f"max abs(delta roll angle, weights) {full_delta:.1e} |",
                   "", f"FS-MRAC kernel time / C loop time, in turn in one process ({repeats} pairs, median of the "
                   f"pair ratios; target < 1.0): **{ratio:.2f}** with the default rounding (fused multiply-adds, "
-                  f"as the C loop compiles), **{ratio_separate:.2f}** with `simulation.fused_multiply_add: false`."]
+                  f"as the C loop compiles), **{ratio_separate:.2f}** with `simulation.fused_multiply_add: false`; "
+                  f"against the C loop doing the kernel's whole work: **{ratio_full:.2f}** (default rounding)."]
     lines += ["", "Kernel columns: time inside the compiled calls; the last column adds drawing the "
               "command and noise per chunk (the noise alone is 500,000 Gaussian draws, compiled: signals/normal_draws.py). "
               "The kernel time excludes the first touch of the output arrays (done just before the call; on "
