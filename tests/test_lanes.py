@@ -141,6 +141,18 @@ def test_a_run_alone_advances_the_harmonics_in_the_loop_that_reads_them_and_a_ba
                      + re.escape(advance), simd)
 
 
+def test_a_block_with_sample_alone_but_no_sample_is_refused(monkeypatch):
+    from fsmrac_cli.controllers.bases import FourierBasis
+    from fsmrac_cli.simulation.generator import Layout, TemplateError, flatten, generate
+
+    code = FourierBasis.code
+    monkeypatch.setattr(FourierBasis, "code", lambda self: {k: v for k, v in code(self).items() if k != "sample"})
+    layout = Layout.of(flatten(prepare(make(duration=1.0)).blocks()))
+    with pytest.raises(TemplateError, match=r"^FourierBasis: sample_alone without sample; the batch kernel runs "
+                                            r"sample and shared_sample_end, so give them too$"):
+        generate(layout)
+
+
 def test_the_branch_free_row_lookup_equals_table_value_bit_for_bit():
     """The SIMD kernel's table lookup against the scalar kernel's, inside, at the held end, past it,
     on one-entry and empty tables."""
