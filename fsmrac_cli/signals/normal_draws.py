@@ -1,5 +1,5 @@
 """Standard normal draws bit for bit those of ``numpy.random.Generator(PCG64).standard_normal``, in
-0.62-0.69x the time (measured in turn, docs/performance.md): the roll-rate noise is half a million
+about 0.42x the time (measured in turn, docs/performance.md): the roll-rate noise is half a million
 draws per 50 s run, most of what a Monte Carlo run costs outside its kernel.
 
 NumPy draws a standard normal with the 256-level ziggurat of Marsaglia & Tsang (2000, J. Stat.
@@ -72,6 +72,14 @@ def _next_word(hi, lo, inc_hi, inc_lo):
     return new_hi, new_lo, (folded >> rotation) | (folded << ((_U64 - rotation) & _U63))
 
 
+@njit(cache=True, inline="always")
+def _signed(magnitude, word):
+    """``magnitude`` with the sign bit 8 of ``word`` gives (NumPy's ``if (sign) x = -x``), without a
+    branch: the sign is random, so a branch mispredicts on half the draws (0.65x the time without
+    it, docs/performance.md); a product with 1.0 - 2.0 * bit, exactly +1 or -1, is exact (-0.0 too)."""
+    return magnitude * (1.0 - 2.0 * np.float64((word >> _U8) & _U1))
+
+
 @njit(cache=True)
 def _rare_draw(start_hi, start_lo, hi, lo, inc_hi, inc_lo, word, wi, ki, fi, tail_r, margin):
     """The draw whose word ``word`` (drawn from the state ``start``, giving ``hi, lo``) fell outside
@@ -82,7 +90,7 @@ def _rare_draw(start_hi, start_lo, hi, lo, inc_hi, inc_lo, word, wi, ki, fi, tai
         level = word & _BYTE
         rabs = np.int64((word >> _U9) & _MASK52)
         magnitude = np.float64(rabs) * wi[level]
-        x = -magnitude if (word >> _U8) & _U1 else magnitude
+        x = _signed(magnitude, word)
         if rabs < ki[level]:
             return x, hi, lo, False
         if level == 0:  # the tail beyond r: Marsaglia's exponential rejection, NumPy's form
@@ -115,7 +123,7 @@ def _fill(state, out, begin, wi, ki, fi, tail_r, margin):
         level = word & _BYTE
         rabs = np.int64((word >> _U9) & _MASK52)
         magnitude = np.float64(rabs) * wi[level]
-        x = -magnitude if (word >> _U8) & _U1 else magnitude
+        x = _signed(magnitude, word)
         if rabs >= ki[level]:  # 0.7 % of draws
             x, hi, lo, handed = _rare_draw(start_hi, start_lo, hi, lo, inc_hi, inc_lo, word, wi, ki, fi, tail_r,
                                            margin)
