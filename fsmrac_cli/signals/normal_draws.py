@@ -74,9 +74,10 @@ def _next_word(hi, lo, inc_hi, inc_lo):
 
 @njit(cache=True, inline="always")
 def _signed(magnitude, word):
-    """``magnitude`` with the sign bit 8 of ``word`` gives (NumPy's ``if (sign) x = -x``), without a
-    branch: the sign is random, so a branch mispredicts on half the draws (0.65x the time without
-    it, docs/performance.md); a product with 1.0 - 2.0 * bit, exactly +1 or -1, is exact (-0.0 too)."""
+    """``magnitude`` with the sign that bit 8 of ``word`` gives (NumPy's ``if (sign) x = -x``), without
+    a branch: the sign is random, so a branch mispredicts on half the draws (the loop takes 0.70x the
+    time without it, docs/performance.md); a product with 1.0 - 2.0 * bit, exactly +1 or -1, is exact
+    (-0.0 too)."""
     return magnitude * (1.0 - 2.0 * np.float64((word >> _U8) & _U1))
 
 
