@@ -324,6 +324,15 @@ def generate(lay: Layout, integrator: str = "rk4", fused: bool = True, extra_ker
     return "\n".join(line for line in source.split("\n") if line.strip()) + "\n"
 
 
+def slot_template(block: Block, name: str, alone: bool) -> str:
+    """``block``'s template for slot ``name`` ("" if none). ``alone``: for ``kernel_1``, where a
+    block's ``sample_alone`` stands for both its ``sample`` and its ``shared_sample_end``."""
+    code = block.code()
+    if alone and "sample_alone" in code and name in ("sample", "shared_sample_end"):
+        return code["sample_alone"] if name == "sample" else ""
+    return code.get(name, "")
+
+
 def slot_code(lay: Layout, rd: Renderer, name: str, lane: Optional[int], alone: bool = False) -> str:
     """The per-run code of slot ``name`` for ``lane``: every block's template in block order; for
     ``sample``, sensors and controllers in block order and a block's sample_end after its parts
@@ -335,7 +344,7 @@ def slot_code(lay: Layout, rd: Renderer, name: str, lane: Optional[int], alone: 
             while pending and pending[-1][0] >= f.depth:
                 _, parent = pending.pop()
                 out.append(rd.render(parent, parent.block.sample_end(), None, lane))
-            code = f.block.code().get("sample_alone" if alone and "sample_alone" in f.block.code() else "sample", "")
+            code = slot_template(f.block, "sample", alone)
             if code:
                 out.append(rd.render(f, code, None, lane))
             if f.block.sample_end():
@@ -345,7 +354,7 @@ def slot_code(lay: Layout, rd: Renderer, name: str, lane: Optional[int], alone: 
             out.append(rd.render(parent, parent.block.sample_end(), None, lane))
     else:
         for f in lay.flat:
-            code = f.block.code().get(name, "")
+            code = slot_template(f.block, name, alone)
             if code:
                 out.append(rd.render(f, code, None, lane))
     return "\n".join(t for t in out if t)
@@ -353,9 +362,9 @@ def slot_code(lay: Layout, rd: Renderer, name: str, lane: Optional[int], alone: 
 
 def shared_slot_code(lay: Layout, rd: Renderer, name: str, alone: bool = False) -> str:
     """The batch-wide code of slot ``name`` (once per step or sample, not per run; ``alone``: for
-    ``kernel_1``, without the ``shared_sample_end`` of a block whose ``sample_alone`` holds it)."""
-    return "\n".join(rd.render(f, code[name]) for f in lay.flat for code in (f.block.code(),)
-                     if code.get(name) and not (alone and name == "shared_sample_end" and "sample_alone" in code))
+    ``kernel_1``, see :func:`slot_template`)."""
+    templates = [(f, slot_template(f.block, name, alone)) for f in lay.flat]
+    return "\n".join(rd.render(f, code) for f, code in templates if code)
 
 
 def load_lines(lay: Layout, l: int, L: int) -> list[str]:
