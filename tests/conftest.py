@@ -53,12 +53,13 @@ CONTROLLERS = {
 QUIET = {"plant": {"wing_rock": "none"}, "disturbance": {"kind": "none"}, "noise": {"kind": "none"}}
 
 
-#: test files by their time on empty kernel caches, longest first (measured 2026-12-17, 2 workers):
-#: ``make test`` hands whole files to its workers in this order (``--dist loadfile
-#: --no-loadscope-reorder``), so the long ones start early and the short ones fill the end
-LONGEST_FIRST = ("test_laws", "test_new_laws", "test_literature", "test_study_laws", "test_faults", "test_gp_mrac",
-                 "test_reproduce", "test_engine", "test_lanes", "test_config", "test_figures", "test_plugins",
-                 "test_bulk", "test_peers", "test_open_loop", "test_hardening", "test_fuzz", "test_sweep")
+#: test files by their time on empty kernel caches, longest first (measured 2026-12-18, 2 workers,
+#: 554 s of test time in all): ``make test`` hands whole files to its workers in this order
+#: (``--dist loadfile --no-loadscope-reorder``), so the long ones start early and the short ones
+#: fill the end; test_reproduce is one test of about 50 s, so it goes early
+LONGEST_FIRST = ("test_laws", "test_new_laws", "test_reproduce", "test_literature", "test_faults", "test_study_laws",
+                 "test_gp_mrac", "test_lanes", "test_engine", "test_fuzz", "test_figures", "test_open_loop",
+                 "test_plugins", "test_peers", "test_bulk", "test_hardening", "test_sweep", "test_install")
 
 
 def pytest_collection_modifyitems(items):
