@@ -156,6 +156,15 @@ class Compiled:
 _COMPILED: dict[tuple, Compiled] = {}
 
 
+def simd_source(lay: Layout, integrator: str = "rk4") -> str:
+    """The SIMD batch kernel's source for this layout (simulation/lanes.py), or "" where a block's
+    template is one the lane rewrite cannot put in lane loops: then batches run through kernel_1."""
+    try:
+        return soa_kernel(lay, integrator)
+    except TemplateError:
+        return ""
+
+
 def compiled_for(flat: list[Flat], integrator: str = "rk4", fused: bool = True) -> Compiled:
     """The compiled kernel for this structure, integrator and rounding (generated, written and
     imported once per process). Without fused multiply-adds the module also holds the SIMD batch
@@ -166,13 +175,8 @@ def compiled_for(flat: list[Flat], integrator: str = "rk4", fused: bool = True) 
     if hit is not None:
         return hit
     lay = Layout.of(flat)
-    lanes, simd = (1,), ""
-    if not fused:
-        try:
-            simd = soa_kernel(lay, integrator)
-            lanes = (1, SIMD_LANES)
-        except TemplateError:  # a template the rewrite cannot put in lane loops: kernel_1 for batches
-            pass
+    simd = "" if fused else simd_source(lay, integrator)
+    lanes = (1, SIMD_LANES) if simd else (1,)
     source = generate(lay, integrator, fused, simd)
     for helper_digest, helper_source in helper_modules(lay, fused):  # imported by the kernel module: loaded first
         load_generated(helper_source, helper_digest, HELPER_PREFIX)
