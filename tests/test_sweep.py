@@ -266,3 +266,27 @@ def test_a_pool_starts_on_the_first_task_of_every_shape_in_plan_order():
     ordered = shapes_first(tasks)
     assert [t[0][0] for t in ordered] == ["mrac-0", "fsmrac-2", "mfc-3", "mrac-1", "fsmrac-4"]
     assert len({shape_key(t[0][1]) for t in ordered[:3]}) == 3
+
+
+def test_a_large_sweep_that_keeps_the_default_fused_multiply_adds_is_told_of_the_simd_lanes(tmp_path):
+    """Alike runs share SIMD lanes only without fused multiply-adds (docs/engine.md): a sweep of two
+    lane groups or more that keeps the default hears of it once; one that set the rounding does not."""
+    from fsmrac_cli.sweep.execute import runs_off_the_lanes
+
+    def scenarios(seeds, *sets):
+        return [run.scenario for run in load_sweep(CONFIGS / "challenge.yaml", [], seeds, list(sets), tmp_path).runs]
+
+    assert runs_off_the_lanes(scenarios("0:32")) == 32
+    assert runs_off_the_lanes(scenarios("0:31")) == 0  # under two groups of 16
+    assert runs_off_the_lanes(scenarios("0:32", "simulation.fused_multiply_add=true")) == 0  # chosen, not default
+    assert runs_off_the_lanes(scenarios("0:32", "simulation.fused_multiply_add=false")) == 0  # on the lanes already
+    note = ("note: 32 runs keep the default simulation.fused_multiply_add: true, so alike runs run one after another; "
+            "with --set simulation.fused_multiply_add=false they share SIMD lanes, 16 at a time")
+    args = ["sweep", str(CONFIGS / "challenge.yaml"), "--seeds", "0:32", "--set", "duration=0.01", "--no-plots",
+            "--workers", "1", "--no-progress"]
+    told = runner.invoke(app, [*args, "--out", str(tmp_path / "default")])
+    assert told.exit_code == 0, told.output
+    assert told.stderr.count(note) == 1
+    chosen = runner.invoke(app, [*args, "--out", str(tmp_path / "chosen"), "--set", "simulation.fused_multiply_add=true"])
+    assert chosen.exit_code == 0, chosen.output
+    assert "fused_multiply_add" not in chosen.stderr

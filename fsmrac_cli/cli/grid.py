@@ -31,6 +31,7 @@ def sweep(
     """Run a grid of scenarios (Cartesian product of axes x seeds) in parallel, resumably."""
     set_ = with_unset(set_, unset)
     from ..errors import ConfigError, OutputError
+    from ..sweep.execute import runs_off_the_lanes
     from ..sweep.run import run_sweep
     from ..sweep.spec import load_sweep
 
@@ -40,6 +41,12 @@ def sweep(
         fail(str(exc))
     if not json_:
         typer.echo(f"sweep {spec.name}: {sweep_footprint_text(spec)}", err=True)
+        off_lanes = runs_off_the_lanes([run.scenario for run in spec.runs])
+        if off_lanes:
+            typer.echo(f"note: {plural(off_lanes, 'run')} keep the default simulation.fused_multiply_add: true, so alike "
+                       "runs run one after another; with --set simulation.fused_multiply_add=false they share SIMD lanes, "
+                       "16 at a time (1000 challenge runs on 2 cores: 12.8 s instead of 23.8 s), rounded without fused "
+                       "multiply-adds, so the last bits differ. Setting it in the file keeps this note away.", err=True)
     counter = CountProgress(f"sweep {spec.name}", not no_progress and not json_)
     try:
         outcome = run_sweep(spec, workers=workers, scheduler=scheduler, progress=counter, plots=not no_plots)

@@ -46,6 +46,26 @@ BATCH_RUNS = 32
 BATCH_BYTES = 128e6
 
 
+def runs_off_the_lanes(scenarios: list) -> int:
+    """How many of ``scenarios`` keep the default fused multiply-adds (``simulation.fused_multiply_add``
+    not given) and so run one after another in their batches, where without them their structure
+    would run 16 at a time on SIMD lanes (engine.simd_source); 0 below two lane groups' worth. The
+    first such scenario's structure is asked (a sweep's runs share theirs but for its axes)."""
+    from ..running import runner
+    from ..simulation import engine
+    from ..simulation.lanes import SIMD_LANES
+
+    default = [s for s in scenarios
+               if s.simulation.fused_multiply_add and "fused_multiply_add" not in s.simulation.model_fields_set]
+    if len(default) < 2 * SIMD_LANES:
+        return 0
+    try:
+        lay = engine.Layout.of(engine.flatten(runner.prepare(default[0]).blocks()))
+    except Exception:  # the run itself reports any problem; this is only a note
+        return 0
+    return len(default) if engine.simd_source(lay, default[0].simulation.integrator) else 0
+
+
 def shape_key(data: dict) -> str:
     """What runs that can share a batch have in common, guessed from the scenario dict:
     everything but the name, the seeds and the float values inside the component
