@@ -45,8 +45,9 @@ def sweep(
         if off_lanes:
             typer.echo(f"note: {plural(off_lanes, 'run')} keep the default simulation.fused_multiply_add: true, so alike "
                        "runs run one after another; with --set simulation.fused_multiply_add=false they share SIMD lanes, "
-                       "16 at a time (1000 challenge runs on 2 cores: 12.8 s instead of 23.8 s), rounded without fused "
-                       "multiply-adds, so the last bits differ. Setting it in the file keeps this note away.", err=True)
+                       "16 at a time (a 1000-run Monte Carlo of the challenge in about half the time: results/benchmarks.md), "
+                       "rounded without fused multiply-adds, so the last bits differ. Setting it in the file keeps this "
+                       "note away.", err=True)
     counter = CountProgress(f"sweep {spec.name}", not no_progress and not json_)
     try:
         outcome = run_sweep(spec, workers=workers, scheduler=scheduler, progress=counter, plots=not no_plots)
