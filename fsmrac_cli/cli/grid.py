@@ -31,6 +31,7 @@ def sweep(
     """Run a grid of scenarios (Cartesian product of axes x seeds) in parallel, resumably."""
     set_ = with_unset(set_, unset)
     from ..errors import ConfigError, OutputError
+    from ..simulation.lanes import SIMD_LANES
     from ..sweep.execute import runs_off_the_lanes
     from ..sweep.run import run_sweep
     from ..sweep.spec import load_sweep
@@ -45,7 +46,7 @@ def sweep(
         if off_lanes:
             typer.echo(f"note: {plural(off_lanes, 'run')} keep the default simulation.fused_multiply_add: true, so alike "
                        "runs run one after another; with --set simulation.fused_multiply_add=false they share SIMD lanes, "
-                       "16 at a time (a 1000-run Monte Carlo of the challenge in about half the time: results/benchmarks.md), "
+                       f"{SIMD_LANES} at a time (a 1000-run Monte Carlo of the challenge in about half the time: results/benchmarks.md), "
                        "rounded without fused multiply-adds, so the last bits differ. Setting it in the file keeps this "
                        "note away.", err=True)
     counter = CountProgress(f"sweep {spec.name}", not no_progress and not json_)

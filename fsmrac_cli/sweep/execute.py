@@ -49,7 +49,7 @@ BATCH_BYTES = 128e6
 def runs_off_the_lanes(scenarios: list) -> int:
     """How many of ``scenarios`` keep the default fused multiply-adds (``simulation.fused_multiply_add``
     not given) and so run one after another in their batches, where without them their structure
-    would run 16 at a time on SIMD lanes (engine.simd_source); 0 below two lane groups' worth. The
+    would run SIMD_LANES at a time (engine.simd_source); 0 below two lane groups' worth. The
     first such scenario's structure is asked (a sweep's runs share theirs but for its axes)."""
     from ..running import runner
     from ..simulation import engine
