@@ -290,3 +290,26 @@ def test_a_large_sweep_that_keeps_the_default_fused_multiply_adds_is_told_of_the
     chosen = runner.invoke(app, [*args, "--out", str(tmp_path / "chosen"), "--set", "simulation.fused_multiply_add=true"])
     assert chosen.exit_code == 0, chosen.output
     assert "fused_multiply_add" not in chosen.stderr
+
+
+def test_a_later_pool_of_the_process_starts_with_the_kernels_an_earlier_pool_ran(tmp_path, monkeypatch):
+    """A sweep of several structures leaves their compiling to the workers; once a pool of this process
+    has run a structure, its kernel is on disk, and the parent loads it before forking the next pool
+    (reproduce runs a dozen sweeps of the same few structures)."""
+    import fsmrac_cli.sweep.execute as execute_module
+    from fsmrac_cli.sweep.spec import job_dict
+
+    warmed = []
+    monkeypatch.setattr(execute_module, "_POOLED_SHAPES", set())
+    monkeypatch.setattr(execute_module, "warm_kernel", lambda samples: warmed.append([s["controller"]["kind"] for s in samples]))
+
+    def jobs(name, controllers):
+        spec = load_sweep(CONFIGS / "challenge.yaml", [f"controller={controllers}"], None,
+                          ["duration=0.01", "output.decimate=10"], tmp_path / name)
+        (tmp_path / name).mkdir()
+        return [(run.key, job_dict(run.scenario, {}), str(tmp_path / name / f"{run.key}.h5")) for run in spec.runs]
+
+    first = execute(jobs("first", "{kind: mfc},{kind: mrac}"), "test", workers=2)
+    assert warmed == [] and sorted(row["status"] for row in first.values()) == ["ok", "ok"]
+    again = execute(jobs("again", "{kind: mfc},{kind: mrac},{kind: fsmrac}"), "test", workers=2)
+    assert warmed == [["mfc", "mrac"]] and sorted(row["status"] for row in again.values()) == ["ok", "ok", "ok"]

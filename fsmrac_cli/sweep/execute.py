@@ -44,6 +44,8 @@ from .cancel import RunCancelled, cancellation_check
 BATCH_RUNS = 32
 #: bytes a task may hold in memory for its runs (:func:`_run_bytes`)
 BATCH_BYTES = 128e6
+#: shapes (:func:`shape_key`) a pool of this process has run: their kernels are compiled and cached
+_POOLED_SHAPES: set[str] = set()
 
 
 def runs_off_the_lanes(scenarios: list) -> int:
@@ -326,9 +328,16 @@ def execute(jobs: list[tuple[str, dict, str]], source: str, workers: Optional[in
     tasks = plan_tasks(jobs, workers, complete)
     tasks = with_records(tasks) if records else tasks
     tasks = shapes_first(tasks)
-    if workers == 1 or len({shape_key(task[0][1]) for task in tasks}) == 1:
+    firsts: dict[str, dict] = {}  # shape -> the scenario dict of its first job
+    for task in tasks:
+        firsts.setdefault(shape_key(task[0][1]), task[0][1])
+    if workers == 1 or len(firsts) == 1:
         # one structure (or one process): compiled here once, the forked workers start with it
         warm_kernel([tasks[0][0][1]])
+    elif any(shape in _POOLED_SHAPES for shape in firsts):
+        # several: the workers compile new ones side by side; those an earlier pool ran are on disk,
+        # so loading them here once spares every worker of every later pool a load of its own
+        warm_kernel([data for shape, data in firsts.items() if shape in _POOLED_SHAPES])
     if workers == 1:
         def done(key, row):
             rows[key] = row
@@ -354,6 +363,7 @@ def execute(jobs: list[tuple[str, dict, str]], source: str, workers: Optional[in
                 rows[key] = row
                 if on_row:
                     on_row(key, row)
+        _POOLED_SHAPES.update(firsts)
     except KeyboardInterrupt:
         pool.shutdown(wait=False, cancel_futures=True)
         raise
