@@ -126,6 +126,19 @@ def test_the_lane_loop_is_innermost_and_temporaries_of_one_loop_stay_registers()
     assert "ctl_W__0" not in simd and "run__0" not in simd
 
 
+
+def test_a_rare_branch_runs_its_lane_loop_only_where_a_lane_takes_it():
+    """The divergence check's stop loop and the sine gust's loop (a comparison, a long branch) run
+    behind a count of the lanes that take them; a loop on a lane's flag (alive, in most lanes) is
+    left as it is. The runs stay bit-identical (the tests above, divergences inside a group)."""
+    source = runner.run_data(prepare(make(duration=1.0, simulation=SEPARATE))).compiled.source
+    simd = source[source.index(f"def kernel_{SIMD_LANES}("):]
+    guard = r"\n(\s+)n_taken = 0\n\1for l in range\(n_lanes\):\n\1    n_taken \+= {test}\n\1if n_taken:\n" \
+            r"\1    for l in range\(n_lanes\):\n\1        if {test}:\n"
+    assert re.search(guard.format(test=r"LI\[0 \+ l\] >= 0"), simd)
+    assert re.search(guard.format(test=r"LV\[\d+ \+ l\] != 0\.0"), simd)
+    assert simd.count("n_taken = 0") == 2 and "n_taken += AL[l]" not in simd
+
 def test_a_run_alone_advances_the_harmonics_in_the_loop_that_reads_them_and_a_batch_once_for_its_lanes():
     """The Fourier basis's sample_alone: kernel_1 advances each harmonic right after the basis reads
     it (one pass), the SIMD kernel after all lanes (batch-wide code, once per sample); the batch tests

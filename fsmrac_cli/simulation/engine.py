@@ -55,7 +55,7 @@ from .lanes import SIMD_LANES, soa_kernel
 #: modules whose source enters every kernel's hash besides the components' own
 _ENGINE_MODULES = ("fsmrac_cli.simulation.blocks", "fsmrac_cli.simulation.generator",
                    "fsmrac_cli.simulation.skeleton", "fsmrac_cli.simulation.lanes",
-                   "fsmrac_cli.simulation.lane_rewrite")
+                   "fsmrac_cli.simulation.lane_rewrite", "fsmrac_cli.simulation.lane_branches")
 
 
 # ---------------------------------------------------------------------------

@@ -8,6 +8,7 @@ from dataclasses import dataclass, field
 from typing import Union
 
 from .generator import Layout, TemplateError
+from .lane_branches import branches, guarded, rare_branch
 from .skeleton import _indent
 
 _SUFFIX = "__0"
@@ -139,7 +140,7 @@ class LaneProgram:
                 bodies = [self._split(stmt.body)] + ([self._split(stmt.orelse)] if isinstance(stmt, ast.If) else [])
                 out.append(Shared(stmt, bodies))
             elif self._mentions_run(stmt):
-                if _branches(stmt):
+                if branches(stmt):
                     group = Group([stmt], len(self.groups))
                     self.groups.append(group)
                     out.append(group)
@@ -249,7 +250,8 @@ class LaneProgram:
                     # and the shared arrays apart, leaves most of it scalar; the loop vectoriser
                     # vectorises it behind run-time alias checks (measured on the challenge, with
                     # the hoisting below: 2.6x a run alone, against 1.7x with the literal)
-                    lines += before + ["for l in range(n_lanes):", _indent("\n".join(body), 1).rstrip("\n")]
+                    loop = ["for l in range(n_lanes):", _indent("\n".join(body), 1).rstrip("\n")]
+                    lines += before + (guarded(parts[0], loop) if rare_branch(parts) else loop)
             elif not item.bodies:
                 if not isinstance(item.node, ast.Pass):
                     lines.append(ast.unparse(item.node))
@@ -306,33 +308,6 @@ class LaneProgram:
     @property
     def n_slots(self) -> int:
         return len(self.slots)
-
-
-#: calls that compile to a branch-free instruction (abs, min, max, sqrt: a select or one
-#: instruction; math's transcendental functions are LLVM intrinsics, calls without branches)
-_STRAIGHT_CALLS = {"abs", "min", "max", "float", "int", "bool"}
-#: statements (the ``if`` itself included) up to which a per-run branch stays inside its lane loop
-_SHORT_BRANCH = 6
-
-
-def _branches(stmt: ast.stmt) -> bool:
-    """Whether a per-run statement holds control flow the scalar kernel keeps as branches (a loop,
-    an ``if`` around calls or loops, a call of a compiled helper, which has its own branches): it
-    gets a lane loop of its own, so that the straight code around it vectorises."""
-    if isinstance(stmt, (ast.For, ast.While)):
-        return True
-    if isinstance(stmt, ast.If) and sum(isinstance(n, ast.stmt) for n in ast.walk(stmt)) > _SHORT_BRANCH:
-        return True                  # a long branch (e.g. a run stopping): not if-converted either
-    for node in ast.walk(stmt):
-        if isinstance(node, ast.Call):
-            fn = node.func
-            if isinstance(fn, ast.Name) and fn.id in _STRAIGHT_CALLS:
-                continue
-            if isinstance(fn, ast.Name) or isinstance(stmt, ast.If):
-                return True          # a helper function, or a call inside a branch (not if-converted)
-        if isinstance(node, (ast.For, ast.While)):
-            return True
-    return False
 
 
 def _loop_variable_only(stmts: list[ast.stmt], name: str, bound: bool = False) -> bool:
