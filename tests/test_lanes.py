@@ -122,8 +122,22 @@ def test_the_lane_loop_is_innermost_and_temporaries_of_one_loop_stay_registers()
     hoisted = re.search(r"\n\s+(lane_u\d+) = ctl1_hc\[q\]\n\s+(lane_u\d+) = ctl1_hs\[q\]\n\s+for l in range\(n_lanes\):\n"
                         r"\s+ctl_beta__v\[0 \+ 1 \+ q, l\] = \1\n", simd)
     assert hoisted and "ctl1_hc[q]" not in simd[hoisted.end():hoisted.end() + 300]
-    assert re.search(r"\n\s+k1_plant_p__0 = LV\[\d+ \+ l\] \* LV\[\d+ \+ l\]", simd)
+    assert re.search(r"\n\s+plant_p_2__0 = LV\[0 \+ l\] \+ hh \* LV\[\d+ \+ l\]\n", simd)
     assert "ctl_W__0" not in simd and "run__0" not in simd
+
+
+def test_each_rk4_stage_is_a_lane_loop_of_its_own_in_a_batch_and_one_loop_in_a_run_alone():
+    """The SIMD kernel gives every RK4 stage its own lane loop (a stage's derivatives, read by the
+    update, become LV slots; its states stay registers), so that the lanes' serial chains overlap;
+    kernel_1 keeps the four stages in one piece of straight code, as the shipped traces were made."""
+    source = runner.run_data(prepare(make(duration=1.0, simulation=SEPARATE))).compiled.source
+    one = source[source.index("def kernel_1("):source.index(f"def kernel_{SIMD_LANES}(")]
+    simd = source[source.index(f"def kernel_{SIMD_LANES}("):]
+    for stage, factor in ((2, "hh"), (3, "hh"), (4, "h")):
+        assert re.search(rf"\n(\s+)for l in range\(n_lanes\):\n\1    plant_p_{stage}__0 = LV\[0 \+ l\] \+ {factor} \* ", simd)
+    assert re.search(r"\n(\s+)for l in range\(n_lanes\):\n\1    LV\[0 \+ l\] = LV\[0 \+ l\] \+ h6 \* \(LV\[", simd)
+    assert "k1_plant_p__0" not in simd and "pass\n" not in simd
+    assert re.search(r"\n\s+k1_plant_p__0 = .*\n(\s+k1_\w+ = .*\n)+\s+plant_p_2__0 = plant_p__0 \+ hh \* k1_plant_p__0\n", one)
 
 
 

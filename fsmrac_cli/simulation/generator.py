@@ -264,15 +264,17 @@ class Renderer:
 # ---------------------------------------------------------------------------
 # integrators of the continuous states (uc held over the step)
 # ---------------------------------------------------------------------------
-def _rk4_step(lay: Layout, rd: "Renderer") -> str:
+def _rk4_step(lay: Layout, rd: "Renderer", stage_break: str = "") -> str:
     """Classic RK4 over every continuous state, for lane 0: the scalar kernel's code, which the SIMD
-    kernel rewrites into lane loops (simulation/lanes.py)."""
+    kernel rewrites into lane loops (simulation/lanes.py); ``stage_break``, a line put after every
+    stage's derivatives (the SIMD kernel's ``pass``: each stage gets a lane loop of its own)."""
     rk = []
     cont = lay.continuous
 
     def deriv(stage: int) -> None:
         for local, f, template in cont:
             rk.append(f"k{stage}_{local}__0 = " + rd.render(f, template, stage, 0))
+        rk.extend([stage_break] if stage_break else [])
 
     deriv(1)
     for stage, factor in ((2, "hh"), (3, "hh"), (4, "h")):
@@ -285,11 +287,12 @@ def _rk4_step(lay: Layout, rd: "Renderer") -> str:
     return "\n".join(rk)
 
 
-def _euler_step(lay: Layout, rd: "Renderer") -> str:
+def _euler_step(lay: Layout, rd: "Renderer", stage_break: str = "") -> str:
     """Explicit (forward) Euler at the plant step, ``x+ = x + h f(x, t)``, as the published codes
     integrate: every derivative at the current state (stage 1, the disturbance at t), then the update
     (lane 0, as :func:`_rk4_step`)."""
     out = [f"k1_{local}__0 = " + rd.render(f, template, 1, 0) for local, f, template in lay.continuous]
+    out += [stage_break] if stage_break else []
     out += [f"{local}__0 = {local}__0 + h * k1_{local}__0" for local, _, _ in lay.continuous]
     return "\n".join(out)
 

@@ -178,7 +178,7 @@ def soa_kernel(lay: Layout, integrator: str, L: int = SIMD_LANES) -> str:
                                                    slot_code(lay, rd, "accumulate", 0)) if x)),
         "record": program.add("if alive__0:" + nl + _indent(nl.join(record_lines(lay, rd, 0)), 1)),
         "step": program.add(nl.join(x for x in (slot_code(lay, rd, "step_pre", 0),
-                                                INTEGRATORS[integrator](lay, rd),
+                                                INTEGRATORS[integrator](lay, rd, stage_break="pass"),
                                                 slot_code(lay, rd, "step_post", 0)) if x)),
         "check": program.add(_check_source(lay, rd)),
         "store": program.add("if alive__0:" + nl + _indent(nl.join(_store_all(lay)), 1)),
