@@ -128,8 +128,9 @@ def test_the_lane_loop_is_innermost_and_temporaries_of_one_loop_stay_registers()
 
 def test_each_rk4_stage_is_a_lane_loop_of_its_own_in_a_batch_and_one_loop_in_a_run_alone():
     """The SIMD kernel gives every RK4 stage its own lane loop (a stage's derivatives, read by the
-    update, become LV slots; its states stay registers), so that the lanes' serial chains overlap;
-    kernel_1 keeps the four stages in one piece of straight code, as the shipped traces were made."""
+    update, become LV slots; its states stay registers), and the sensor's sample code a loop apart
+    from the controller's, so that the lanes' serial chains overlap; kernel_1 keeps the four stages
+    in one piece of straight code, as the shipped traces were made."""
     source = runner.run_data(prepare(make(duration=1.0, simulation=SEPARATE))).compiled.source
     one = source[source.index("def kernel_1("):source.index(f"def kernel_{SIMD_LANES}(")]
     simd = source[source.index(f"def kernel_{SIMD_LANES}("):]
@@ -137,6 +138,8 @@ def test_each_rk4_stage_is_a_lane_loop_of_its_own_in_a_batch_and_one_loop_in_a_r
         assert re.search(rf"\n(\s+)for l in range\(n_lanes\):\n\1    plant_p_{stage}__0 = LV\[0 \+ l\] \+ {factor} \* ", simd)
     assert re.search(r"\n(\s+)for l in range\(n_lanes\):\n\1    LV\[0 \+ l\] = LV\[0 \+ l\] \+ h6 \* \(LV\[", simd)
     assert "k1_plant_p__0" not in simd and "pass\n" not in simd
+    sensor = re.search(r"\n(\s+)for l in range\(n_lanes\):\n\1    sens_nk__0 = STREAM\[0, base \+ l, j\]\n(\1    .*\n){3}(\s*)\S", simd)
+    assert sensor and len(sensor.group(3)) <= len(sensor.group(1))  # the loop ends after the sensor's four lines
     assert re.search(r"\n\s+k1_plant_p__0 = .*\n(\s+k1_\w+ = .*\n)+\s+plant_p_2__0 = plant_p__0 \+ hh \* k1_plant_p__0\n", one)
 
 

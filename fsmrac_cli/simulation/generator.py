@@ -336,31 +336,41 @@ def slot_template(block: Block, name: str, alone: bool) -> str:
     return code.get(name, "")
 
 
-def slot_code(lay: Layout, rd: Renderer, name: str, lane: Optional[int], alone: bool = False) -> str:
+def slot_code(lay: Layout, rd: Renderer, name: str, lane: Optional[int], alone: bool = False,
+              block_break: str = "") -> str:
     """The per-run code of slot ``name`` for ``lane``: every block's template in block order; for
     ``sample``, sensors and controllers in block order and a block's sample_end after its parts
-    (``alone``: a block's ``sample_alone`` where it has one, for ``kernel_1``)."""
+    (``alone``: a block's ``sample_alone`` where it has one, for ``kernel_1``; ``block_break``: a
+    line put before each top-level block's code but the first, the SIMD kernel's ``pass`` that ends
+    a lane loop)."""
     out = []
+
+    def add(f: Flat, code: str) -> None:
+        text = rd.render(f, code, None, lane)
+        if text:
+            out.extend([block_break] if block_break and out and f.depth == 0 else [])
+            out.append(text)
+
     if name == "sample":
         pending: list[tuple[int, Flat]] = []
         for f in lay.flat:
             while pending and pending[-1][0] >= f.depth:
                 _, parent = pending.pop()
-                out.append(rd.render(parent, parent.block.sample_end(), None, lane))
+                add(parent, parent.block.sample_end())
             code = slot_template(f.block, "sample", alone)
             if code:
-                out.append(rd.render(f, code, None, lane))
+                add(f, code)
             if f.block.sample_end():
                 pending.append((f.depth, f))
         while pending:
             _, parent = pending.pop()
-            out.append(rd.render(parent, parent.block.sample_end(), None, lane))
+            add(parent, parent.block.sample_end())
     else:
         for f in lay.flat:
             code = slot_template(f.block, name, alone)
             if code:
-                out.append(rd.render(f, code, None, lane))
-    return "\n".join(t for t in out if t)
+                add(f, code)
+    return "\n".join(out)
 
 
 def shared_slot_code(lay: Layout, rd: Renderer, name: str, alone: bool = False) -> str:

@@ -173,7 +173,7 @@ def soa_kernel(lay: Layout, integrator: str, L: int = SIMD_LANES) -> str:
     seg = {
         "load": program.add(nl.join(load)),
         "run_setup": program.add(slot_code(lay, rd, "run_setup", 0)),
-        "sample": program.add(nl.join(stream_lines(lay, 0) + [slot_code(lay, rd, "sample", 0)])),
+        "sample": program.add(nl.join(stream_lines(lay, 0) + [slot_code(lay, rd, "sample", 0, block_break="pass")])),
         "instant": program.add(nl.join(x for x in (slot_code(lay, rd, "instant", 0),
                                                    slot_code(lay, rd, "accumulate", 0)) if x)),
         "record": program.add("if alive__0:" + nl + _indent(nl.join(record_lines(lay, rd, 0)), 1)),
