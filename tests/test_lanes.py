@@ -143,7 +143,6 @@ def test_each_rk4_stage_is_a_lane_loop_of_its_own_in_a_batch_and_one_loop_in_a_r
     assert re.search(r"\n\s+k1_plant_p__0 = .*\n(\s+k1_\w+ = .*\n)+\s+plant_p_2__0 = plant_p__0 \+ hh \* k1_plant_p__0\n", one)
 
 
-
 def test_a_rare_branch_runs_its_lane_loop_only_where_a_lane_takes_it():
     """The divergence check's stop loop and the sine gust's loop (a comparison, a long branch) run
     behind a count of the lanes that take them; a loop on a lane's flag (alive, in most lanes) is
@@ -155,6 +154,7 @@ def test_a_rare_branch_runs_its_lane_loop_only_where_a_lane_takes_it():
     assert re.search(guard.format(test=r"LI\[0 \+ l\] >= 0"), simd)
     assert re.search(guard.format(test=r"LV\[\d+ \+ l\] != 0\.0"), simd)
     assert simd.count("n_taken = 0") == 2 and "n_taken += AL[l]" not in simd
+
 
 def test_a_run_alone_advances_the_harmonics_in_the_loop_that_reads_them_and_a_batch_once_for_its_lanes():
     """The Fourier basis's sample_alone: kernel_1 advances each harmonic right after the basis reads

@@ -274,7 +274,8 @@ def _rk4_step(lay: Layout, rd: "Renderer", stage_break: str = "") -> str:
     def deriv(stage: int) -> None:
         for local, f, template in cont:
             rk.append(f"k{stage}_{local}__0 = " + rd.render(f, template, stage, 0))
-        rk.extend([stage_break] if stage_break else [])
+        if stage_break:
+            rk.append(stage_break)
 
     deriv(1)
     for stage, factor in ((2, "hh"), (3, "hh"), (4, "h")):
@@ -348,7 +349,8 @@ def slot_code(lay: Layout, rd: Renderer, name: str, lane: Optional[int], alone: 
     def add(f: Flat, code: str) -> None:
         text = rd.render(f, code, None, lane)
         if text:
-            out.extend([block_break] if block_break and out and f.depth == 0 else [])
+            if block_break and out and f.depth == 0:
+                out.append(block_break)
             out.append(text)
 
     if name == "sample":

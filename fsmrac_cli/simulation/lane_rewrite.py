@@ -12,6 +12,9 @@ from .lane_branches import branches, guarded, rare_branch
 from .skeleton import _indent
 
 _SUFFIX = "__0"
+#: a line of per-run code that ends the lane loop before it (a ``pass``, which the scalar kernel
+#: never holds): the SIMD rendering puts it between RK4 stages and between a sample's blocks
+LOOP_BREAK = "pass"
 
 
 @dataclass

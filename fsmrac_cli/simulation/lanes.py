@@ -38,7 +38,7 @@ import re
 
 from .generator import (INTEGRATORS, Layout, Renderer, load_lines, ordered_bounds, record_lines, shared_lines,
                         shared_slot_code, shared_state_lines, slot_code, store_lines, stream_lines)
-from .lane_rewrite import LaneProgram
+from .lane_rewrite import LOOP_BREAK, LaneProgram
 from .skeleton import _indent, loop_source
 
 #: generator.HELPERS' table_value for run ``row`` of table ``which``. The SIMD kernel's tables are
@@ -173,12 +173,12 @@ def soa_kernel(lay: Layout, integrator: str, L: int = SIMD_LANES) -> str:
     seg = {
         "load": program.add(nl.join(load)),
         "run_setup": program.add(slot_code(lay, rd, "run_setup", 0)),
-        "sample": program.add(nl.join(stream_lines(lay, 0) + [slot_code(lay, rd, "sample", 0, block_break="pass")])),
+        "sample": program.add(nl.join(stream_lines(lay, 0) + [slot_code(lay, rd, "sample", 0, block_break=LOOP_BREAK)])),
         "instant": program.add(nl.join(x for x in (slot_code(lay, rd, "instant", 0),
                                                    slot_code(lay, rd, "accumulate", 0)) if x)),
         "record": program.add("if alive__0:" + nl + _indent(nl.join(record_lines(lay, rd, 0)), 1)),
         "step": program.add(nl.join(x for x in (slot_code(lay, rd, "step_pre", 0),
-                                                INTEGRATORS[integrator](lay, rd, stage_break="pass"),
+                                                INTEGRATORS[integrator](lay, rd, stage_break=LOOP_BREAK),
                                                 slot_code(lay, rd, "step_post", 0)) if x)),
         "check": program.add(_check_source(lay, rd)),
         "store": program.add("if alive__0:" + nl + _indent(nl.join(_store_all(lay)), 1)),
