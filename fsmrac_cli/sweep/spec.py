@@ -275,13 +275,12 @@ class SweepSpec:
         sections: dict = {}
         for combo in combos:
             point = {axis.key: value for axis, value in zip(self.axes, combo)}
+            pairs = list(self.fixed)
+            pairs += [(axis.key.split("."), value, f"grid {axis.key}={value_label(value)}")
+                      for axis, value in zip(self.axes, combo)]
+            combined = apply_pairs(base, pairs, self.source)  # a point's seeds share it (read only)
             for seed in self.seeds or (None,):
-                pairs = list(self.fixed)
-                pairs += [(axis.key.split("."), value, f"grid {axis.key}={value_label(value)}")
-                          for axis, value in zip(self.axes, combo)]
-                data = apply_pairs(base, pairs, self.source)
-                if seed is not None:
-                    data = _with_seed(data, seed)
+                data = _with_seed(combined, seed) if seed is not None else dict(combined)
                 data["output"] = {**(data.get("output") or {}), "plots": False}
                 try:
                     scenario = validate_scenario(data, self.source)
