@@ -118,12 +118,83 @@ def test_the_lane_loop_is_innermost_and_temporaries_of_one_loop_stay_registers()
     simd = source[source.index(f"def kernel_{SIMD_LANES}("):]
     assert f"        n_lanes = min({SIMD_LANES}, X.shape[0] - base)\n" in simd
     assert f"range({SIMD_LANES})" not in simd
-    assert re.search(r"for i in range\(ctl_W__v\.shape\[0\]\):\n\s+for l in range\(n_lanes\):\n\s+w_new = ", simd)
+    assert re.search(r"for i in range\(ctl_W__v\.shape\[0\]\):\n\s+lane_u\d+ = ctl_beta__s\[i\]\n\s+for l in range\(n_lanes\):\n"
+                     r"\s+w_new = ", simd)
     hoisted = re.search(r"\n\s+(lane_u\d+) = ctl1_hc\[q\]\n\s+(lane_u\d+) = ctl1_hs\[q\]\n\s+for l in range\(n_lanes\):\n"
-                        r"\s+ctl_beta__v\[0 \+ 1 \+ q, l\] = \1\n", simd)
+                        r"\s+LV\[208 \+ l\] \+= ctl_W__v\[0 \+ 1 \+ q, l\] \* \1 \+ ctl_W__v\[0 \+ 1 \+ ctl1_N \+ q, l\] \* \2\n", simd)
     assert hoisted and "ctl1_hc[q]" not in simd[hoisted.end():hoisted.end() + 300]
     assert re.search(r"\n\s+plant_p_2__0 = LV\[0 \+ l\] \+ hh \* LV\[\d+ \+ l\]\n", simd)
     assert "ctl_W__0" not in simd and "run__0" not in simd
+
+
+def test_the_fourier_regressor_is_kept_once_a_group_and_read_by_every_lane():
+    """FS-MRAC's regressor (bias and harmonics of the shared time) is written with the same values in
+    every lane, so the SIMD kernel keeps one copy a group (lane_vectors): stored outside the lane
+    loops, read by the weight update as one hoisted load, stored as each run's vector state, never
+    reset to a lane's chunk-start copy; the weights, which differ across runs, stay per lane."""
+    compiled = runner.run_data(prepare(make(duration=1.0, simulation=SEPARATE))).compiled
+    simd = compiled.source[compiled.source.index(f"def kernel_{SIMD_LANES}("):]
+    assert compiled.batch_wide == (1,) and f"\nBATCH_WIDE_{SIMD_LANES} = (1,)\n" in compiled.source
+    assert "ctl_beta__v" not in simd and "ctl_beta__ld" not in simd and "pass\n" not in simd
+    assert re.search(r"\n(\s+)for q in range\(ctl1_N\):\n\1    ctl_beta__s\[0 \+ 1 \+ q\] = ctl1_hc\[q\]\n"
+                     r"\1    ctl_beta__s\[0 \+ 1 \+ ctl1_N \+ q\] = ctl1_hs\[q\]\n", simd)
+    update = re.search(r"for i in range\(ctl_W__v\.shape\[0\]\):\n\s+(lane_u\d+) = ctl_beta__s\[i\]\n"
+                       r"\s+for l in range\(n_lanes\):\n\s+w_new = LV\[\d+ \+ l\] \* ctl_W__v\[i, l\] \+ LV\[\d+ \+ l\] \* \1\n", simd)
+    assert update and simd.count("VS[base + l, VSO[1]:VSO[2]] = ctl_beta__s\n") == 2
+    assert "ctl_W__ld__v[:, l] = ctl_W__v[:, l]" in simd
+
+
+def test_lanes_agree_on_a_batch_wide_vector_bit_for_bit_among_the_runs_still_going():
+    """The SIMD kernel's assumption, checked before each call: in every group, the runs not stopped
+    hold the same bits (-0.0 is not 0.0; NaN is never equal but to the same NaN's bits)."""
+    from fsmrac_cli.simulation.lane_vectors import lanes_agree
+
+    VSO = np.array([0, 2, 5])
+    VS = np.tile(np.arange(5.0), (6, 1))
+    stop = np.full(6, -1)
+    assert lanes_agree(VS, VSO, stop, (1,), 4)
+    VS[4, 3] = 9.0      # the second group: its two runs apart
+    assert not lanes_agree(VS, VSO, stop, (1,), 4)
+    assert lanes_agree(VS, VSO, stop, (0,), 4)   # the other vector still agrees
+    stop[4] = 7         # that run stopped: what it holds no longer counts
+    assert lanes_agree(VS, VSO, stop, (1,), 4)
+    VS[1, 2] = -0.0
+    VS[0, 2] = 0.0
+    assert not lanes_agree(VS, VSO, stop, (1,), 4)
+
+
+def test_a_batch_whose_runs_start_apart_in_a_batch_wide_vector_runs_through_kernel_1(monkeypatch):
+    """A group whose runs would enter the SIMD kernel with different regressors (a resumed or
+    edited state) goes through kernel_1 instead, so each run is still the run alone."""
+    scenarios = _runs(SIMD_LANES)
+    calls = []
+    agree = runner.lanes_agree
+
+    def spy(*args):
+        calls.append(agree(*args))
+        return calls[-1]
+
+    monkeypatch.setattr(runner, "lanes_agree", spy)
+    batch = simulate_batch([prepare(s) for s in scenarios])
+    assert calls and all(calls)
+    for scenario, in_batch in zip(scenarios[:2], batch):
+        assert_same_run(simulate(scenario), in_batch)
+    calls.clear()
+    monkeypatch.setattr(runner, "lanes_agree", lambda *args: calls.append(False) or False)
+    kernels = runner.run_data(prepare(scenarios[0])).compiled.kernels
+    scalar_runs = []
+    scalar = kernels[1]
+
+    def kernel_1(*args):
+        scalar_runs.append(args[8].shape[0])  # X
+        return scalar(*args)
+
+    kernel_1.overloads = scalar.overloads  # compiled: Compiled.ready has nothing to do
+    monkeypatch.setitem(kernels, 1, kernel_1)
+    batch = simulate_batch([prepare(s) for s in scenarios])
+    assert calls and scalar_runs and set(scalar_runs) == {SIMD_LANES}
+    for scenario, in_batch in zip(scenarios[:2], batch):
+        assert_same_run(simulate(scenario), in_batch)
 
 
 def test_each_rk4_stage_is_a_lane_loop_of_its_own_in_a_batch_and_one_loop_in_a_run_alone():

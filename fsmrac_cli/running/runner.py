@@ -25,6 +25,7 @@ from ..plant import ACTUATORS, PLANTS, ActuatorModel, PlantModel
 from ..signals import COMMANDS, DISTURBANCES, NOISES, Command, ExternalDisturbance, NoiseModel
 from ..simulation import engine
 from ..simulation.delay import delay_steps, sensor_block
+from ..simulation.lane_vectors import lanes_agree
 from ..simulation.lanes import SIMD_LANES
 from ..simulation.metrics import ACCUMULATORS, metrics_from
 from ..simulation.standard import LimitsBlock, MetricsBlock
@@ -317,6 +318,8 @@ def _call(comp, n_begin, n_end, n_final, h, m, decimate, first_sample, row, X, P
     wide = max(comp.kernels)
     rest = n_runs % wide
     cut = (n_runs if rest >= PARTIAL_GROUP_RUNS else n_runs - rest) if wide > 1 else 0
+    if cut and comp.batch_wide and not lanes_agree(VS[:cut], VSO, stop[:cut], comp.batch_wide, wide):
+        cut = 0  # a group's runs start apart in a vector the SIMD kernel keeps once a group: one by one
     shared0 = SS.copy()
     out = row
     for lanes, part in ((wide, slice(0, cut)), (1, slice(cut, n_runs))):

@@ -55,7 +55,8 @@ from .lanes import SIMD_LANES, soa_kernel
 #: modules whose source enters every kernel's hash besides the components' own
 _ENGINE_MODULES = ("fsmrac_cli.simulation.blocks", "fsmrac_cli.simulation.generator",
                    "fsmrac_cli.simulation.skeleton", "fsmrac_cli.simulation.lanes",
-                   "fsmrac_cli.simulation.lane_rewrite", "fsmrac_cli.simulation.lane_branches")
+                   "fsmrac_cli.simulation.lane_rewrite", "fsmrac_cli.simulation.lane_branches",
+                   "fsmrac_cli.simulation.lane_vectors", "fsmrac_cli.simulation.lane_ast")
 
 
 # ---------------------------------------------------------------------------
@@ -140,6 +141,8 @@ class Compiled:
     kernels: dict
     path: Path
     bound_texts: list[str]
+    #: vector states the SIMD kernel keeps once a group (simulation/lane_vectors.py), by index
+    batch_wide: tuple = ()
 
     def ready(self, lanes: int, args: tuple) -> None:
         """Compile ``kernel_<lanes>`` for ``args``' types now, unless this process has it: under an
@@ -184,7 +187,7 @@ def compiled_for(flat: list[Flat], integrator: str = "rk4", fused: bool = True) 
     digest = hashlib.sha256((component_sources_hash(modules) + source).encode()).hexdigest()
     module, path = load_generated(source, digest)
     result = Compiled(lay, source, digest, {n: getattr(module, f"kernel_{n}") for n in lanes}, path,
-                      bound_texts(lay))
+                      bound_texts(lay), getattr(module, f"BATCH_WIDE_{SIMD_LANES}", ()))
     _COMPILED[key] = result
     return result
 

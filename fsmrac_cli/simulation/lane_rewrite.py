@@ -8,7 +8,10 @@ from dataclasses import dataclass, field
 from typing import Union
 
 from .generator import Layout, TemplateError
+from .lane_ast import assigned as _assigned, copy_expr as _copy_expr, copy_stmt as _copy, names as _names
+from .lane_ast import loop_variable_only as _loop_variable_only, names_in_order as _names_in_order
 from .lane_branches import branches, guarded, rare_branch
+from .lane_vectors import SHARED_SUFFIX, batch_wide, drops, floats_before
 from .skeleton import _indent
 
 _SUFFIX = "__0"
@@ -36,25 +39,6 @@ class Shared:
 Item = Union[Group, Shared]
 
 
-def _names(node: ast.AST) -> set[str]:
-    return {n.id for n in ast.walk(node) if isinstance(n, ast.Name)}
-
-
-def _names_in_order(node: ast.AST) -> list[str]:
-    """The names of ``node`` in the order they appear, once each: slots numbered in this order give
-    the same source in every process (a set's order follows the string hash, random per process)."""
-    return list(dict.fromkeys(n.id for n in ast.walk(node) if isinstance(n, ast.Name)))
-
-
-def _assigned(node: ast.AST) -> set[str]:
-    """Names a statement binds anywhere inside it (targets, loop variables)."""
-    out: set[str] = set()
-    for n in ast.walk(node):
-        if isinstance(n, ast.Name) and isinstance(n.ctx, ast.Store):
-            out.add(n.id)
-    return out
-
-
 class LaneProgram:
     """The rewrite of a kernel's per-run code into lane loops over ``L`` runs (see the module doc).
 
@@ -67,6 +51,10 @@ class LaneProgram:
         self.L = L
         self.vectors = {local + _SUFFIX for local, _, _ in lay.vstates}
         self.vectors |= {local + "__ld" + _SUFFIX for local, _, _ in lay.vstates}
+        #: vectors kept once per group, not per lane (lane_vectors), and their chunk-start copies
+        self.batch_wide: set[str] = set()
+        self.chunk_copies: set[str] = set()
+        self._copies = {local + _SUFFIX: local + "__ld" + _SUFFIX for local, _, _ in lay.vstates}
         self.tables = {local + _SUFFIX: i for i, (local, _, _) in enumerate(lay.tables)}
         self.table_sizes = {local + "_n" + _SUFFIX: i for i, (local, _, _) in enumerate(lay.tables)}
         persistent = [local for local, _, _ in lay.states] + [local for local, _, _ in lay.params]
@@ -85,7 +73,7 @@ class LaneProgram:
 
     # -- analysis ---------------------------------------------------------------------------
     def _per_run_name(self, name: str) -> bool:
-        return name.endswith(_SUFFIX) or name in self.raw
+        return (name.endswith(_SUFFIX) and name not in self.batch_wide) or name in self.raw
 
     def _mentions_run(self, node: ast.AST) -> bool:
         """Whether ``node`` reads or writes anything that differs across runs (a vector's
@@ -154,14 +142,15 @@ class LaneProgram:
                     group = Group([stmt], len(self.groups))
                     self.groups.append(group)
                     out.append(group)
+            elif out and isinstance(out[-1], Group) and floats_before(stmt, out[-1].stmts, self.batch_wide):
+                out.insert(len(out) - 1, Shared(stmt))  # a batch-wide store need not end the lane loop
             else:
                 out.append(Shared(stmt))
         return out
 
     def finish(self) -> None:
         """Classify every name of every segment; decide which per-run scalars need an ``LV`` slot."""
-        while any(self._collect_raw(stmts) for stmts in self._parsed):
-            pass
+        self._find_batch_wide()
         self.segments = [self._split(stmts) for stmts in self._parsed]
         where: dict[str, set[int]] = {}
         for group in self.groups:
@@ -172,7 +161,8 @@ class LaneProgram:
         self._assignments = [n for g in self.groups for st in g.stmts for n in ast.walk(st)
                              if isinstance(n, (ast.Assign, ast.AugAssign))]
         for name, groups in where.items():
-            if name in self.vectors or name in self.tables or name in self.table_sizes or name in self.persistent:
+            if name in self.vectors or name in self.tables or name in self.table_sizes or name in self.persistent \
+                    or name in self.chunk_copies:
                 continue
             if name in ("run" + _SUFFIX, "alive" + _SUFFIX):
                 continue
@@ -189,6 +179,23 @@ class LaneProgram:
                 self.int_slots[name] = len(self.int_slots)
             else:
                 self.slots[name] = len(self.slots)
+
+    def _find_batch_wide(self) -> None:
+        """The batch-wide vectors (lane_vectors) and the per-run template temporaries: each depends on
+        the other (a temporary set from a batch-wide vector is not per-run), so from every vector
+        batch-wide down to those that stay so."""
+        self.batch_wide = set(self._copies)
+        while True:
+            self.raw = set()
+            while any(self._collect_raw(stmts) for stmts in self._parsed):
+                pass
+            kept = batch_wide({v: self._copies[v] for v in self.batch_wide}, self._parsed, self._mentions_run)
+            if kept == self.batch_wide:
+                break
+            self.batch_wide = kept
+        self.chunk_copies = {self._copies[v] for v in self.batch_wide}
+        self.vectors -= self.batch_wide | self.chunk_copies
+        self._parsed = [[s for s in stmts if not drops(s, self.chunk_copies)] for stmts in self._parsed]
 
     def _is_int(self, name: str, seen: frozenset = frozenset()) -> bool:
         """Whether every value assigned to ``name`` is an integer (an index kept across lane loops:
@@ -257,7 +264,10 @@ class LaneProgram:
                     lines += before + (guarded(parts[0], loop) if rare_branch(parts) else loop)
             elif not item.bodies:
                 if not isinstance(item.node, ast.Pass):
-                    lines.append(ast.unparse(item.node))
+                    node = item.node
+                    if _names(node) & self.batch_wide:
+                        node = ast.fix_missing_locations(_Rewrite(self).visit(_copy(node)))
+                    lines.append(ast.unparse(node))
             else:
                 node = item.node
                 if isinstance(node, ast.For):
@@ -311,35 +321,6 @@ class LaneProgram:
     @property
     def n_slots(self) -> int:
         return len(self.slots)
-
-
-def _loop_variable_only(stmts: list[ast.stmt], name: str, bound: bool = False) -> bool:
-    """Whether every use of ``name`` in ``stmts`` is inside a ``for`` loop that binds it."""
-    for stmt in stmts:
-        if isinstance(stmt, ast.For):
-            binds = isinstance(stmt.target, ast.Name) and stmt.target.id == name
-            if not bound and (name in _names(stmt.iter) or (not binds and name in _names(stmt.target))):
-                return False
-            if not _loop_variable_only(stmt.body, name, bound or binds):
-                return False
-            if not _loop_variable_only(stmt.orelse, name, bound):
-                return False
-        elif isinstance(stmt, (ast.If, ast.While)):
-            if not bound and name in _names(stmt.test):
-                return False
-            if not (_loop_variable_only(stmt.body, name, bound) and _loop_variable_only(stmt.orelse, name, bound)):
-                return False
-        elif not bound and name in _names(stmt):
-            return False
-    return True
-
-
-def _copy(node: ast.AST) -> ast.AST:
-    return ast.parse(ast.unparse(node)).body[0]
-
-
-def _copy_expr(node: ast.expr) -> ast.expr:
-    return ast.parse(ast.unparse(node), mode="eval").body
 
 
 def _lane() -> ast.Name:
@@ -412,7 +393,9 @@ class _Rewrite(ast.NodeTransformer):
     def visit_If(self, node: ast.If):
         if self._through_copies(node, [node.test]) is not None:
             raise TemplateError("a condition passes a whole vector to a helper")
-        return self.generic_visit(node)
+        node = self.generic_visit(node)
+        node.body = [s for s in node.body if not isinstance(s, ast.Pass)] or [ast.Pass()]  # dropped lines
+        return node
 
     def visit_Call(self, node: ast.Call):
         # the engine's table lookup reads the lane's row in place (a row view per call would cost
@@ -426,6 +409,8 @@ class _Rewrite(ast.NodeTransformer):
         return self.generic_visit(node)
 
     def visit_Assign(self, node: ast.Assign):
+        if drops(node, self.p.chunk_copies):
+            return ast.Pass()
         copied = self._through_copies(node, [node.value])
         if copied is not None:
             return copied
@@ -434,6 +419,10 @@ class _Rewrite(ast.NodeTransformer):
             name = node.targets[0].id
             if name in self.p.tables or name in self.p.table_sizes:
                 return ast.Pass()
+            if name in self.p.batch_wide:  # the group's one copy, from any lane still going (all agree)
+                target = ast.Subscript(ast.Name(_shared_vector(name), ast.Load()), ast.Slice(), ast.Store())
+                return ast.If(ast.Subscript(ast.Name("AL", ast.Load()), _lane(), ast.Load()),
+                              [ast.Assign([target], self.visit(node.value))], [])
             if name in self.p.vectors:
                 target = ast.Subscript(ast.Name(_vector(name), ast.Load()),
                                        ast.Tuple([ast.Slice(), _lane()], ast.Load()), ast.Store())
@@ -449,6 +438,8 @@ class _Rewrite(ast.NodeTransformer):
             return _run_index()
         if name == "alive" + _SUFFIX:
             return ast.Subscript(ast.Name("AL", ast.Load()), _lane(), node.ctx)
+        if name in p.batch_wide:
+            return ast.Name(_shared_vector(name), node.ctx)
         if name in p.vectors:
             if isinstance(node.ctx, ast.Store):
                 raise TemplateError(f"a template rebinds the vector {name!r}")
@@ -471,3 +462,7 @@ class _Rewrite(ast.NodeTransformer):
 
 def _vector(name: str) -> str:
     return name[: -len(_SUFFIX)] + "__v"
+
+
+def _shared_vector(name: str) -> str:
+    return name[: -len(_SUFFIX)] + SHARED_SUFFIX

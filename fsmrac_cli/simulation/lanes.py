@@ -39,6 +39,7 @@ import re
 from .generator import (INTEGRATORS, Layout, Renderer, load_lines, ordered_bounds, record_lines, shared_lines,
                         shared_slot_code, shared_state_lines, slot_code, store_lines, stream_lines)
 from .lane_rewrite import LOOP_BREAK, LaneProgram
+from .lane_vectors import SHARED_SUFFIX
 from .skeleton import _indent, loop_source
 
 #: generator.HELPERS' table_value for run ``row`` of table ``which``. The SIMD kernel's tables are
@@ -196,6 +197,9 @@ def soa_kernel(lay: Layout, integrator: str, L: int = SIMD_LANES) -> str:
     if program.int_slots:
         arrays.append(f"LI = np.zeros({len(program.int_slots) * L}, dtype=np.int64)")
     for i, (local, _, _) in enumerate(lay.vstates):
+        if local + "__0" in program.batch_wide:  # one copy a group (lane_vectors)
+            arrays.append(f"{local}{SHARED_SUFFIX} = np.zeros(VSO[{i + 1}] - VSO[{i}])")
+            continue
         arrays += [f"{local}__v = np.zeros((VSO[{i + 1}] - VSO[{i}], {L}))",
                    f"{local}__ld__v = np.zeros((VSO[{i + 1}] - VSO[{i}], {L}))"]
         if f"{local}__v" in program.helper_columns:  # a lane's column, contiguous, for a helper
@@ -204,7 +208,10 @@ def soa_kernel(lay: Layout, integrator: str, L: int = SIMD_LANES) -> str:
     # LaneProgram._emit_items); the lanes past them are not alive
     group_start = [f"base = g * {L}", f"n_lanes = min({L}, X.shape[0] - base)",
                    f"for l_unused in range(n_lanes, {L}):", "    AL[l_unused] = False"]
-    return ROW_HELPERS + loop_source(
+    shared_vectors = tuple(i for i, (local, _, _) in enumerate(lay.vstates) if local + "__0" in program.batch_wide)
+    # the vector states the kernel keeps once a group, which its caller checks (lane_vectors.lanes_agree)
+    declared = f"BATCH_WIDE_{L} = {shared_vectors!r}\n" if shared_vectors else ""
+    return ROW_HELPERS + declared + loop_source(
         L, decorator='@njit(cache=True, fastmath=FASTMATH, error_model="numpy")',
         doc=f"""Advance instants n_begin <= n < n_end of the runs not stopped, in groups of {L} runs in
     lockstep (the last group may hold fewer), structure of arrays (fsmrac_cli.simulation.lanes).
