@@ -157,6 +157,25 @@ def test_a_completed_run_survives_an_interrupted_sweep(tmp_path):
     assert (resumed.ran, resumed.skipped) == (2, 1)
 
 
+def test_the_local_workers_take_the_scenarios_the_sweep_validated_and_others_validate_the_dicts(tmp_path, monkeypatch):
+    """A sweep hands execute its validated scenarios by key: the runs in this process and in the
+    forked workers use them as they are, so no job dict is validated a second time; jobs without
+    one (another caller, a spawned or Dask worker) are validated from their dicts."""
+    import fsmrac_cli.config as config
+
+    def refuse(data, source="<scenario>"):
+        raise RuntimeError("validated again")
+
+    monkeypatch.setattr(config, "scenario_from_dict", refuse)
+    for workers in (1, 2):
+        outcome = run_sweep(load_sweep(CONFIGS / "challenge.yaml", [], "0:3", SHORT, tmp_path / str(workers)),
+                            workers=workers, plots=False)
+        assert [r["status"] for r in outcome.rows] == ["ok"] * 3
+    spec = load_sweep(CONFIGS / "challenge.yaml", [], "0:1", SHORT, tmp_path / "plain")
+    job = (spec.runs[0].key, spec.runs[0].scenario.to_dict(), str(tmp_path / "plain.h5"))
+    assert execute([job], "test", workers=1)[job[0]]["message"] == "RuntimeError: validated again"
+
+
 def test_a_run_that_raises_is_recorded_and_the_rest_go_on(tmp_path):
     good = load_sweep(CONFIGS / "challenge.yaml", [], None, SHORT, tmp_path).runs[0].scenario.to_dict()
     bad = dict(good, controller={"kind": "no-such-controller"})

@@ -46,6 +46,10 @@ BATCH_RUNS = 32
 BATCH_BYTES = 128e6
 #: shapes (:func:`shape_key`) a pool of this process has run: their kernels are compiled and cached
 _POOLED_SHAPES: set[str] = set()
+#: the scenarios the caller validated, by job key, for :func:`run_task` in this process and in the
+#: workers forked from it (which hold them already): a task still carries each job's plain dict, which
+#: a worker that has no scenario of that key (spawned, or a Dask worker) validates again
+_VALIDATED: dict[str, object] = {}
 
 
 def runs_off_the_lanes(scenarios: list) -> int:
@@ -191,7 +195,7 @@ def run_task(task: list, source: str, on_done: Optional[Callable[[str, dict], No
     for key, data, path in task:
         path = str(record) if record is not None else path
         try:
-            scenario = scenario_from_dict(data, source)
+            scenario = _VALIDATED.get(key) or scenario_from_dict(data, source)
             ready.append((key, path, runner.run_data(runner.prepare(scenario))))
         except Exception as exc:  # recorded, and the sweep goes on
             rows[key] = _failed(f"{type(exc).__name__}: {exc}"[:500], path)
@@ -301,7 +305,7 @@ def read_records(directory: Path) -> dict[str, dict]:
 
 def execute(jobs: list[tuple[str, dict, str]], source: str, workers: Optional[int] = None,
             scheduler: Optional[str] = None, on_row: Optional[Callable[[str, dict], None]] = None,
-            records: bool = False, complete: Collection[str] = ()) -> dict[str, dict]:
+            records: bool = False, complete: Collection[str] = (), validated: Optional[dict] = None) -> dict[str, dict]:
     """Run ``(key, scenario dict, output path)`` jobs; returns ``{key: row}`` of those run.
 
     Parameters
@@ -316,8 +320,13 @@ def execute(jobs: list[tuple[str, dict, str]], source: str, workers: Optional[in
         Runs without traces write one batch record per task (module docstring).
     complete
         Keys of jobs already done: planned with the others, not run.
+    validated
+        ``{key: scenario}`` of jobs whose dict is that scenario's dump (a sweep's runs): the local
+        workers take them as they are instead of validating the dict again (0.5-1 ms a run).
     """
     rows: dict[str, dict] = {}
+    _VALIDATED.clear()
+    _VALIDATED.update(validated or {})
     if all(job[0] in complete for job in jobs):
         if scheduler is not None and not isinstance(scheduler, str):
             scheduler.close()

@@ -63,7 +63,7 @@ def run_sweep(spec: SweepSpec, workers: Optional[int] = None, scheduler: Optiona
 
     try:
         execute(jobs, str(spec.source), workers=workers, scheduler=scheduler, on_row=on_row, records=True,
-                complete=set(results))
+                complete=set(results), validated={run.key: run.scenario for run in spec.runs})
     except BaseException:  # also on Ctrl-C: what completed is summarised, and the sweep stays resumable
         if results:
             _summarise(spec, results, skipped, plots=False)
