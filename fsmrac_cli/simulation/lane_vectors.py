@@ -7,11 +7,11 @@ the Fourier harmonics of the shared time, thesis (4.25)), holds in every lane wh
 lane 0, as long as the lanes start a chunk with equal values. The batch kernel then keeps it as
 one array ``<v>__s`` that every lane reads (a load hoisted out of the lane loop) instead of an
 ``(n, L)`` array stored lane by lane: on the challenge, 2N + 1 stores a lane a sample and as many
-loads in the weight update (the kernel took 0.92x the time in an ablation, 15 rounds in turn).
+loads in the weight update (the kernel took 0.93x the time, 41 rounds in turn: docs/performance.md).
 
-The start is checked where the kernel is called (:func:`lanes_agree`): a group whose live runs do
-not hold bit-equal values of such a vector runs through ``kernel_1``, so a run stays bit-identical
-to the run alone whatever its batch. A stopped lane is not reset to its chunk-start copy of the
+The start is checked where the kernel is called (:func:`lanes_agree`): where a group's live runs
+do not hold bit-equal values of such a vector, the call's runs go through ``kernel_1``, so a run
+stays bit-identical to the run alone whatever its batch. A stopped lane is not reset to its chunk-start copy of the
 vector (it reads the group's, which keeps it finite as before); its values are never stored again.
 """
 
