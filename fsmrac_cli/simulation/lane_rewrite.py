@@ -11,7 +11,7 @@ from .generator import Layout, TemplateError
 from .lane_ast import assigned as _assigned, copy_expr as _copy_expr, copy_stmt as _copy, names as _names
 from .lane_ast import loop_variable_only as _loop_variable_only, names_in_order as _names_in_order
 from .lane_branches import branches, guarded, rare_branch
-from .lane_vectors import SHARED_SUFFIX, batch_wide, drops, floats_before
+from .lane_vectors import SHARED_SUFFIX, batch_wide, drops, floats_before, stored
 from .skeleton import _indent
 
 _SUFFIX = "__0"
@@ -183,13 +183,14 @@ class LaneProgram:
     def _find_batch_wide(self) -> None:
         """The batch-wide vectors (lane_vectors) and the per-run template temporaries: each depends on
         the other (a temporary set from a batch-wide vector is not per-run), so from every vector
-        batch-wide down to those that stay so."""
-        self.batch_wide = set(self._copies)
+        batch-wide down to those that stay so (a vector never stored is per-run data from the start)."""
+        self.batch_wide = set(self._copies) & stored(self._parsed)
+        seen: dict = {}
         while True:
             self.raw = set()
             while any(self._collect_raw(stmts) for stmts in self._parsed):
                 pass
-            kept = batch_wide({v: self._copies[v] for v in self.batch_wide}, self._parsed, self._mentions_run)
+            kept = batch_wide({v: self._copies[v] for v in self.batch_wide}, self._parsed, self._mentions_run, seen)
             if kept == self.batch_wide:
                 break
             self.batch_wide = kept

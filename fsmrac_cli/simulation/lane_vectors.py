@@ -53,25 +53,28 @@ def _is_store(target: ast.AST, name: str) -> bool:
     return isinstance(target, ast.Subscript) and isinstance(target.value, ast.Name) and target.value.id == name
 
 
-def _stays(stmts: list[ast.stmt], name: str, chunk_copy: str, mentions_run, per_run: bool) -> bool:
+def _stays(stmts: list[ast.stmt], name: str, chunk_copy: str, mentions_run, per_run: bool, seen: dict) -> bool:
     """Whether ``stmts`` (under a per-run branch or loop if ``per_run``) keep vector ``name``
     batch-wide (module doc); ``chunk_copy``: its chunk-start copy, whose statements the batch-wide
-    form drops (the copy and a stopped lane's reset)."""
+    form drops (the copy and a stopped lane's reset); ``seen``: each statement's names, by id (the
+    vectors are asked about one after another)."""
     for stmt in stmts:
-        mentioned = names(stmt)
+        mentioned = seen.get(id(stmt))
+        if mentioned is None:
+            mentioned = seen[id(stmt)] = names(stmt)
         if name not in mentioned or (chunk_copy in mentioned and not isinstance(stmt, (ast.If, ast.For, ast.While))):
             continue
         if isinstance(stmt, (ast.For, ast.While)):
             head = stmt.iter if isinstance(stmt, ast.For) else stmt.test
             inner = per_run or isinstance(stmt, ast.While) or mentions_run(head)
-            if not (_reads_ok(head, name, mentions_run) and _stays(stmt.body, name, chunk_copy, mentions_run, inner)
+            if not (_reads_ok(head, name, mentions_run) and _stays(stmt.body, name, chunk_copy, mentions_run, inner, seen)
                     and not stmt.orelse):
                 return False
         elif isinstance(stmt, ast.If):
             inner = per_run or mentions_run(stmt.test)
             if not (_reads_ok(stmt.test, name, mentions_run)
-                    and _stays(stmt.body, name, chunk_copy, mentions_run, inner)
-                    and _stays(stmt.orelse, name, chunk_copy, mentions_run, inner)):
+                    and _stays(stmt.body, name, chunk_copy, mentions_run, inner, seen)
+                    and _stays(stmt.orelse, name, chunk_copy, mentions_run, inner, seen)):
                 return False
         elif isinstance(stmt, (ast.Assign, ast.AugAssign)):
             targets = stmt.targets if isinstance(stmt, ast.Assign) else [stmt.target]
@@ -98,26 +101,30 @@ def _stays(stmts: list[ast.stmt], name: str, chunk_copy: str, mentions_run, per_
     return True
 
 
-def _stored(stmts: list[ast.stmt], name: str) -> bool:
-    return any(isinstance(n, (ast.Assign, ast.AugAssign)) and any(
-        _is_store(t, name) for t in (n.targets if isinstance(n, ast.Assign) else [n.target]))
-        for stmt in stmts for n in ast.walk(stmt))
+def stored(segments: list[list[ast.stmt]]) -> set[str]:
+    """The names of the arrays that ``segments`` store an element or a slice of (one walk)."""
+    out: set[str] = set()
+    for stmt in (stmt for segment in segments for stmt in segment):
+        for n in ast.walk(stmt):
+            if isinstance(n, (ast.Assign, ast.AugAssign)):
+                out.update(t.value.id for t in (n.targets if isinstance(n, ast.Assign) else [n.target])
+                           if isinstance(t, ast.Subscript) and isinstance(t.value, ast.Name))
+    return out
 
 
-def batch_wide(candidates: dict[str, str], segments: list[list[ast.stmt]], mentions_run) -> set[str]:
-    """The vectors of ``candidates`` (lane-0 name -> its chunk-start copy's name) that ``segments``
-    keep batch-wide (module doc), given ``mentions_run`` (whether code differs across runs, with
-    the vectors asked about taken as batch-wide); a vector never stored in them is left out (it
-    holds per-run data)."""
+def batch_wide(candidates: dict[str, str], segments: list[list[ast.stmt]], mentions_run, seen: dict) -> set[str]:
+    """The vectors of ``candidates`` (lane-0 name -> its chunk-start copy's name; each one
+    :func:`stored` in ``segments``: one never stored holds per-run data) that ``segments`` keep
+    batch-wide (module doc), given ``mentions_run`` (whether code differs across runs, with the
+    vectors asked about taken as batch-wide); ``seen``: the statements' names, kept between calls."""
     stmts = [stmt for segment in segments for stmt in segment]
-    return {name for name, copy in candidates.items()
-            if _stored(stmts, name) and _stays(stmts, name, copy, mentions_run, False)}
+    return {name for name, copy in candidates.items() if _stays(stmts, name, copy, mentions_run, False, seen)}
 
 
 def drops(stmt: ast.stmt, chunk_copies: set[str]) -> bool:
     """Whether the batch-wide form leaves ``stmt`` out: it copies a batch-wide vector to its
     chunk-start copy, or back (a stopped lane's reset)."""
-    return isinstance(stmt, ast.Assign) and any(
+    return bool(chunk_copies) and isinstance(stmt, ast.Assign) and any(
         isinstance(n, ast.Name) and n.id in chunk_copies for n in ast.walk(stmt))
 
 

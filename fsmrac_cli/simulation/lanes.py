@@ -196,8 +196,10 @@ def soa_kernel(lay: Layout, integrator: str, L: int = SIMD_LANES) -> str:
     arrays = [f"LV = np.zeros({max(1, program.n_slots) * L})", f"AL = np.zeros({L}, dtype=np.bool_)"]
     if program.int_slots:
         arrays.append(f"LI = np.zeros({len(program.int_slots) * L}, dtype=np.int64)")
+    # the vector states the kernel keeps once a group, which its caller checks (lane_vectors.lanes_agree)
+    shared_vectors = tuple(i for i, (local, _, _) in enumerate(lay.vstates) if local + "__0" in program.batch_wide)
     for i, (local, _, _) in enumerate(lay.vstates):
-        if local + "__0" in program.batch_wide:  # one copy a group (lane_vectors)
+        if i in shared_vectors:  # one copy a group (lane_vectors)
             arrays.append(f"{local}{SHARED_SUFFIX} = np.zeros(VSO[{i + 1}] - VSO[{i}])")
             continue
         arrays += [f"{local}__v = np.zeros((VSO[{i + 1}] - VSO[{i}], {L}))",
@@ -208,8 +210,6 @@ def soa_kernel(lay: Layout, integrator: str, L: int = SIMD_LANES) -> str:
     # LaneProgram._emit_items); the lanes past them are not alive
     group_start = [f"base = g * {L}", f"n_lanes = min({L}, X.shape[0] - base)",
                    f"for l_unused in range(n_lanes, {L}):", "    AL[l_unused] = False"]
-    shared_vectors = tuple(i for i, (local, _, _) in enumerate(lay.vstates) if local + "__0" in program.batch_wide)
-    # the vector states the kernel keeps once a group, which its caller checks (lane_vectors.lanes_agree)
     declared = f"BATCH_WIDE_{L} = {shared_vectors!r}\n" if shared_vectors else ""
     return ROW_HELPERS + declared + loop_source(
         L, decorator='@njit(cache=True, fastmath=FASTMATH, error_model="numpy")',
