@@ -324,3 +324,47 @@ def test_the_simd_kernel_source_is_the_same_in_every_process():
     seen = [subprocess.run([sys.executable, "-c", SOURCE_HASH, *paths], capture_output=True, text=True, check=True,
                            env={**os.environ, "PYTHONHASHSEED": seed}).stdout.split() for seed in ("1", "2")]
     assert len(seen[0]) == 3 and seen[0] == seen[1]
+
+
+def test_the_simd_kernel_asks_for_512_bit_vectors_and_the_scalar_kernel_does_not():
+    """simulation.vector_width: the batch kernel's lane loops may use 512-bit vectors (AVX-512);
+    kernel_1 keeps LLVM's own preference."""
+    source = runner.run_data(prepare(make(duration=1.0, simulation=SEPARATE))).compiled.source
+    scalar, simd = source.split(f"\ndef kernel_{SIMD_LANES}(")
+    assert "prefer_vector_width(512)" not in scalar[scalar.index("\ndef kernel_1("):]
+    assert simd.count("\n    prefer_vector_width(512)\n") == 1
+    assert simd.index("prefer_vector_width(512)") < simd.index("\n    for ")
+
+
+def test_prefer_vector_width_sets_its_functions_llvm_attribute_and_changes_no_result():
+    """The intrinsic adds "prefer-vector-width"="512" to the LLVM function that calls it, and to no
+    other; on a processor with AVX-512 the wide function's loop uses 512-bit registers (zmm) and the
+    plain one's does not, with the same numbers."""
+    import llvmlite.binding as llvm
+    from numba import njit
+
+    from fsmrac_cli.simulation.vector_width import prefer_vector_width
+
+    def body(a, b, out):
+        for i in range(a.shape[0]):
+            out[i] = a[i] * b[i] + 0.5 * a[i]
+
+    @njit
+    def wide(a, b, out):
+        prefer_vector_width(512)
+        body_wide(a, b, out)
+
+    body_wide = njit(inline="always")(body)
+    plain = njit(body)
+    a, b = np.linspace(0.1, 3.0, 1003), np.linspace(-2.0, 5.0, 1003)
+    out_wide, out_plain = np.zeros_like(a), np.zeros_like(a)
+    wide(a, b, out_wide)
+    plain(a, b, out_plain)
+    assert np.array_equal(out_wide, out_plain)
+    signature = wide.signatures[0]
+    groups = [line for line in wide.inspect_llvm(signature).splitlines() if line.startswith("attributes #")]
+    assert sum('"prefer-vector-width"="512"' in line for line in groups) == 1
+    assert '"prefer-vector-width"' not in plain.inspect_llvm(plain.signatures[0])
+    if llvm.get_host_cpu_features().get("avx512f"):
+        assert "zmm" in wide.inspect_asm(signature)
+        assert "zmm" not in plain.inspect_asm(plain.signatures[0])

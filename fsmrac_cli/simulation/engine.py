@@ -56,7 +56,8 @@ from .lanes import SIMD_LANES, soa_kernel
 _ENGINE_MODULES = ("fsmrac_cli.simulation.blocks", "fsmrac_cli.simulation.generator",
                    "fsmrac_cli.simulation.skeleton", "fsmrac_cli.simulation.lanes",
                    "fsmrac_cli.simulation.lane_rewrite", "fsmrac_cli.simulation.lane_branches",
-                   "fsmrac_cli.simulation.lane_vectors", "fsmrac_cli.simulation.lane_ast")
+                   "fsmrac_cli.simulation.lane_vectors", "fsmrac_cli.simulation.lane_ast",
+                   "fsmrac_cli.simulation.vector_width")
 
 
 # ---------------------------------------------------------------------------

@@ -41,6 +41,7 @@ from .generator import (INTEGRATORS, Layout, Renderer, load_lines, ordered_bound
 from .lane_rewrite import LOOP_BREAK, LaneProgram
 from .lane_vectors import SHARED_SUFFIX
 from .skeleton import _indent, loop_source
+from .vector_width import WIDE_VECTORS_CALL, WIDE_VECTORS_IMPORT
 
 #: generator.HELPERS' table_value for run ``row`` of table ``which``. The SIMD kernel's tables are
 #: lane-innermost, ``TAB[which, point, run]`` (the runner transposes them), read in place (a view per
@@ -211,12 +212,13 @@ def soa_kernel(lay: Layout, integrator: str, L: int = SIMD_LANES) -> str:
     group_start = [f"base = g * {L}", f"n_lanes = min({L}, X.shape[0] - base)",
                    f"for l_unused in range(n_lanes, {L}):", "    AL[l_unused] = False"]
     declared = f"BATCH_WIDE_{L} = {shared_vectors!r}\n" if shared_vectors else ""
-    return ROW_HELPERS + declared + loop_source(
+    # 512-bit vectors where the processor has them (simulation.vector_width)
+    return WIDE_VECTORS_IMPORT + ROW_HELPERS + declared + loop_source(
         L, decorator='@njit(cache=True, fastmath=FASTMATH, error_model="numpy")',
         doc=f"""Advance instants n_begin <= n < n_end of the runs not stopped, in groups of {L} runs in
     lockstep (the last group may hold fewer), structure of arrays (fsmrac_cli.simulation.lanes).
     Returns the next record row.""",
-        setup=nl.join(shared + arrays), load=nl.join(group_start + [code["load"]] + uniform_flag_lines(flags)), any_alive="AL.any()",
+        setup=nl.join([WIDE_VECTORS_CALL] + shared + arrays), load=nl.join(group_start + [code["load"]] + uniform_flag_lines(flags)), any_alive="AL.any()",
         groups=f"(X.shape[0] + {L - 1}) // {L}",
         shared_state=nl.join(shared_state), shared_setup=shared_slot("shared_setup"), run_setup=code["run_setup"],
         shared_sample=shared_slot("shared_sample"), sample=code["sample"], instant=code["instant"],
