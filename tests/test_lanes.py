@@ -338,8 +338,8 @@ def test_the_simd_kernel_asks_for_512_bit_vectors_and_the_scalar_kernel_does_not
 
 def test_prefer_vector_width_sets_its_functions_llvm_attribute_and_changes_no_result():
     """The intrinsic adds "prefer-vector-width"="512" to the LLVM function that calls it, and to no
-    other; on a processor with AVX-512 the wide function's loop uses 512-bit registers (zmm) and the
-    plain one's does not, with the same numbers."""
+    other; on a processor with AVX-512 the wide function's loop uses 512-bit registers (zmm), with the
+    same numbers as the plain one's."""
     import llvmlite.binding as llvm
     from numba import njit
 
@@ -366,5 +366,6 @@ def test_prefer_vector_width_sets_its_functions_llvm_attribute_and_changes_no_re
     assert sum('"prefer-vector-width"="512"' in line for line in groups) == 1
     assert '"prefer-vector-width"' not in plain.inspect_llvm(plain.signatures[0])
     if llvm.get_host_cpu_features().get("avx512f"):
+        # (the plain function is not checked for zmm: LLVM's tuning for some AVX-512 processors
+        # prefers 512-bit vectors already)
         assert "zmm" in wide.inspect_asm(signature)
-        assert "zmm" not in plain.inspect_asm(plain.signatures[0])
