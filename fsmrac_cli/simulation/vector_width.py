@@ -13,8 +13,9 @@ short loops over the weights (21 of them) then run one wide vector and a long re
 
 The preference is a string attribute of the LLVM function, read by the x86 back end only;
 elsewhere (no AVX-512, another architecture) it changes nothing. numba has no option for it, so
-:func:`prefer_vector_width` is an intrinsic: called first in a kernel's body, it adds the
-attribute to the function being compiled (``builder.function``), and emits no instruction.
+:func:`prefer_vector_width` is an intrinsic: called anywhere in a kernel's body (the SIMD kernel
+calls it in its set-up, before any loop), it adds the attribute to the function being compiled
+(``builder.function``), and emits no instruction.
 """
 
 from __future__ import annotations
@@ -22,16 +23,10 @@ from __future__ import annotations
 from numba.core import types
 from numba.extending import intrinsic
 
-#: the call the SIMD kernel's source makes first (simulation.lanes)
+#: the call the SIMD kernel's set-up makes (simulation.lanes)
 WIDE_VECTORS_CALL = "prefer_vector_width(512)"
 #: the import the generated module makes for it
 WIDE_VECTORS_IMPORT = "from fsmrac_cli.simulation.vector_width import prefer_vector_width\n"
-
-
-def vector_width_attribute(bits: int) -> str:
-    """The LLVM function attribute asking for vectors of ``bits`` bits (LLVM LangRef,
-    "prefer-vector-width")."""
-    return f'"prefer-vector-width"="{int(bits)}"'
 
 
 @intrinsic
@@ -45,8 +40,9 @@ def prefer_vector_width(typingctx, bits):
         # llvmlite's FunctionAttributes accepts only enum attributes by name; a string attribute
         # is written into the function's IR text as it is given (set.add, past that check). If a
         # later llvmlite stores attributes otherwise, the kernel compiles without the preference.
+        # (LLVM LangRef, function attribute "prefer-vector-width")
         try:
-            set.add(builder.function.attributes, vector_width_attribute(bits.literal_value))
+            set.add(builder.function.attributes, f'"prefer-vector-width"="{int(bits.literal_value)}"')
         except TypeError:
             pass
         return context.get_dummy_value()
