@@ -75,6 +75,9 @@ def origin_of(config_model: type) -> str:
 
 #: every registry by family, in creation order: what ``fsmrac list`` shows
 FAMILIES: dict[str, "Registry"] = {}
+#: changes of any registry so far (a kind registered or unregistered): what caches of the
+#: registries' contents key on (engine.code_identity)
+CHANGES = [0]
 
 
 class Registry(Generic[T]):
@@ -90,9 +93,11 @@ class Registry(Generic[T]):
             raise ValueError(f"{self.family} component {name!r} is already registered "
                              f"(by {self._specs[name].origin})")
         self._specs[name] = ComponentSpec(name, config_model, build, summary, origin_of(config_model))
+        CHANGES[0] += 1
 
     def unregister(self, name: str) -> None:
         del self._specs[name]
+        CHANGES[0] += 1
 
     def get(self, name: Any) -> ComponentSpec[T]:
         try:

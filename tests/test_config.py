@@ -7,6 +7,7 @@ import pytest
 from fsmrac_cli.config import load_scenario
 from fsmrac_cli.errors import ConfigError
 from fsmrac_cli.running import simulate
+from fsmrac_cli.signals.commands import ConstantCommandConfig
 
 from conftest import CONFIGS
 
@@ -147,6 +148,10 @@ def test_circular_extends(tmp_path):
         load_scenario(tmp_path / "a.yaml")
 
 
+class HoldOutsideConfig(ConstantCommandConfig):
+    """A command config of a module outside the package (the code identity test)."""
+
+
 def test_registry_register_and_unregister_round_trip():
     from fsmrac_cli.signals import COMMANDS
     from fsmrac_cli.signals.commands import ConstantCommandConfig, build_constant
@@ -157,6 +162,24 @@ def test_registry_register_and_unregister_round_trip():
     finally:
         COMMANDS.unregister("hold")
     assert "hold" not in COMMANDS.names()
+
+
+def test_the_code_identity_follows_the_components_registered_from_outside():
+    """engine.code_identity() is kept between calls (a sweep asks once a run) until a registry
+    changes: a kind registered from another module adds that module's source, and unregistered
+    it is gone again."""
+    from fsmrac_cli.signals import COMMANDS
+    from fsmrac_cli.signals.commands import build_constant
+    from fsmrac_cli.simulation import engine
+
+    before = engine.code_identity()
+    assert engine.code_identity() == before
+    COMMANDS.register("hold_outside", HoldOutsideConfig, build_constant)
+    try:
+        assert HoldOutsideConfig.__module__ == __name__ and engine.code_identity() != before
+    finally:
+        COMMANDS.unregister("hold_outside")
+    assert engine.code_identity() == before
 
 
 def test_unknown_nested_key_lists_the_keys_of_its_own_section(tmp_path):

@@ -66,6 +66,26 @@ def test_runs_share_their_equal_sections_and_each_stays_its_own_scenario(tmp_pat
     assert jobs[0]["plant"] is jobs[5]["plant"] and jobs[0]["noise"] is not jobs[1]["noise"]
 
 
+def test_a_sweep_validates_each_section_mapping_once(tmp_path, monkeypatch):
+    """The runs of a sweep point share the mappings of the sections no seed changes, and
+    validate_scenario's memo validates each mapping once (the test above: each run is still the
+    scenario its own dict validates to); the seeded sections are each run's own."""
+    from fsmrac_cli.components import COMPONENTS
+
+    calls = {field: 0 for field in ("plant", "actuator", "disturbance", "noise")}
+    for field in calls:
+        registry = COMPONENTS[field][0]
+        for spec in registry:
+            def counted(cls, obj, *args, _field=field, _model=spec.config_model,
+                        _validate=spec.config_model.model_validate.__func__, **kwargs):
+                calls[_field] += cls is _model
+                return _validate(cls, obj, *args, **kwargs)
+            monkeypatch.setattr(spec.config_model, "model_validate", classmethod(counted))
+    spec = load_sweep(CONFIGS / "challenge.yaml", ["actuator.omega=40,50"], "0:3", SHORT, tmp_path)
+    assert len(spec.runs) == 6
+    assert calls == {"plant": 2, "actuator": 2, "disturbance": 6, "noise": 6}  # once a point; once a run
+
+
 def test_sections_equal_in_json_but_not_in_value_are_not_shared():
     """A field typed as a base class that holds a subclass dumps the base's fields only: two
     such sections read alike in JSON and must still stay apart."""

@@ -18,13 +18,22 @@ from .model import Scenario
 from .overrides import apply_overrides, read_resolved
 
 
-def validate_scenario(data: dict, source: Path) -> Scenario:
-    """Validate a raw mapping; raise one :class:`ConfigError` listing every problem."""
+def validate_scenario(data: dict, source: Path, sections: Optional[dict] = None) -> Scenario:
+    """Validate a raw mapping; raise one :class:`ConfigError` listing every problem.
+
+    ``sections``: a memo of the component sections validated so far, by their mapping (the very
+    object: a sweep's runs share the mappings of the sections no axis or seed changes), so that
+    each is validated once. A section's validation reads its mapping alone, so a mapping met again
+    gives the same model; the whole scenario's rules and the checks before a run are made anew."""
     data = dict(data)
     problems: list[str] = []
     data.setdefault("name", source.stem)
     for field, (registry, default) in COMPONENTS.items():
-        raw = data.get(field, default)
+        raw = given = data.get(field, default)
+        known = sections.get((field, id(given))) if sections is not None else None
+        if known is not None and known[0] is given:
+            data[field] = known[1]
+            continue
         if raw is None:
             problems.append(
                 f"{source}: {field}: missing. Fix: add a '{field}:' section with a kind, one of "
@@ -53,6 +62,8 @@ def validate_scenario(data: dict, source: Path) -> Scenario:
             continue
         try:
             data[field] = spec.config_model.model_validate(raw)
+            if sections is not None:  # the mapping is kept with its model, so its id stays its own
+                sections[(field, id(given))] = (given, data[field])
         except ValidationError as exc:
             problems.extend(messages(exc.errors(), source, (field,), spec.config_model))
             data.pop(field, None)

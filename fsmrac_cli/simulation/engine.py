@@ -88,7 +88,8 @@ def component_sources_hash(modules) -> str:
     return digest.hexdigest()
 
 
-_CODE_IDENTITY: list[str] = []
+#: [the package's digest, (registry changes, the digest with the registered components)]
+_CODE_IDENTITY: list = []
 #: package folders that compute no run (they plan runs and write reports): left out of the code
 #: identity, so a change to a study's report does not throw away its thousands of complete runs
 NOT_RUN_CODE = ("studies",)
@@ -102,8 +103,10 @@ def code_identity() -> str:
     import numba
 
     from .. import __version__
-    from ..registry import FAMILIES
+    from ..registry import CHANGES, FAMILIES
 
+    if _CODE_IDENTITY[1:] and _CODE_IDENTITY[1][0] == CHANGES[0]:  # no kind (un)registered since
+        return _CODE_IDENTITY[1][1]
     if not _CODE_IDENTITY:
         digest = hashlib.sha256(f"{__version__}|{numba.__version__}".encode())
         package = Path(__file__).resolve().parents[1]
@@ -124,7 +127,9 @@ def code_identity() -> str:
     for name in sorted(outside):
         digest.update(name.encode())
         digest.update(_module_source(name).encode())
-    return digest.hexdigest()
+    # kept until a registry changes: a sweep asks once a run (0.2 ms of walking the registries)
+    _CODE_IDENTITY[1:] = [(CHANGES[0], digest.hexdigest())]
+    return _CODE_IDENTITY[1][1]
 
 
 def cache_dir() -> Path:

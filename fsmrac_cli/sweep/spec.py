@@ -201,10 +201,15 @@ def share_sections(scenario: Scenario, name: str, pool: dict) -> Scenario:
     sections = {}
     for field in _section_fields(scenario):
         section = getattr(scenario, field)
+        known = pool.get(id(section))  # a section object met before (validated once: validate_scenario)
+        if known is not None and known[0] is section:
+            sections[field] = known[1]
+            continue
         pooled = pool.setdefault((type(section), section.model_dump_json()), section)
         # equal JSON is not enough where a field typed as a base class holds a subclass (its
         # own fields are left out of this dump): only an equal model is shared
         sections[field] = pooled if pooled == section else section
+        pool[id(section)] = (section, sections[field])  # kept with it, so its id stays its own
     return scenario.model_copy(update={"name": name, **sections})
 
 
@@ -272,7 +277,8 @@ class SweepSpec:
         values = [axis.values for axis in self.axes] or [()]
         combos = itertools.product(*values) if self.axes else [()]
         seen: dict[str, RunSpec] = {}
-        sections: dict = {}
+        sections: dict = {}  # shared section models (share_sections)
+        validated: dict = {}  # section mappings validated (validate_scenario)
         for combo in combos:
             point = {axis.key: value for axis, value in zip(self.axes, combo)}
             pairs = list(self.fixed)
@@ -283,7 +289,7 @@ class SweepSpec:
                 data = _with_seed(combined, seed) if seed is not None else dict(combined)
                 data["output"] = {**(data.get("output") or {}), "plots": False}
                 try:
-                    scenario = validate_scenario(data, self.source)
+                    scenario = validate_scenario(data, self.source, validated)
                 except ConfigError as exc:
                     where = ", ".join(f"{k}={value_label(v)}" for k, v in point.items())
                     problems.append(f"{exc} (sweep point {where}{'' if seed is None else f', seed {seed}'})")
