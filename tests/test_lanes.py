@@ -118,13 +118,59 @@ def test_the_lane_loop_is_innermost_and_temporaries_of_one_loop_stay_registers()
     simd = source[source.index(f"def kernel_{SIMD_LANES}("):]
     assert f"        n_lanes = min({SIMD_LANES}, X.shape[0] - base)\n" in simd
     assert f"range({SIMD_LANES})" not in simd
-    assert re.search(r"for i in range\(ctl_W__v\.shape\[0\]\):\n\s+lane_u\d+ = ctl_beta__s\[i\]\n\s+for l in range\(n_lanes\):\n"
-                     r"\s+w_new = ", simd)
+    assert re.search(r"for i in range\([^\n]*, ctl_W__v\.shape\[0\]\):\n\s+lane_u\d+ = ctl_beta__s\[i\]\n"
+                     r"\s+for l in range\(n_lanes\):\n\s+w_new = ", simd)  # the iterations past the unrolled blocks
     hoisted = re.search(r"\n\s+(lane_u\d+) = ctl1_hc\[q\]\n\s+(lane_u\d+) = ctl1_hs\[q\]\n\s+for l in range\(n_lanes\):\n"
                         r"\s+LV\[208 \+ l\] \+= ctl_W__v\[0 \+ 1 \+ q, l\] \* \1 \+ ctl_W__v\[0 \+ 1 \+ ctl1_N \+ q, l\] \* \2\n", simd)
     assert hoisted and "ctl1_hc[q]" not in simd[hoisted.end():hoisted.end() + 300]
     assert re.search(r"\n\s+plant_p_2__0 = LV\[0 \+ l\] \+ hh \* LV\[\d+ \+ l\]\n", simd)
     assert "ctl_W__0" not in simd and "run__0" not in simd
+
+
+def test_a_shared_loop_around_one_lane_loop_is_unrolled_with_its_sums_in_registers_bit_for_bit():
+    """simulation.lane_unroll: the weight update's loop over the weights takes UNROLL weights in one
+    lane loop, the squared norm summed in a local between them, and the rest one at a time; with
+    1 + 2N weights below, at and past a multiple of UNROLL (N = 1, 2, 5: 3, 5, 11 weights) every run
+    of a batch equals the run alone."""
+    from fsmrac_cli.simulation.lane_unroll import UNROLL
+
+    source = runner.run_data(prepare(make(duration=1.0, simulation=SEPARATE))).compiled.source
+    simd = source[source.index(f"def kernel_{SIMD_LANES}("):]
+    unrolled = re.search(rf"(i_unrolled\d+) = 0\n\s+while \1 \+ {UNROLL - 1} < ctl_W__v\.shape\[0\]:\n"
+                         rf"(?:\s+lane_u\d+ = ctl_beta__s\[\1 \+ \d\]\n){{{UNROLL}}}\s+for l in range\(n_lanes\):\n"
+                         r"\s+(sum__u\d+_\d+) = LV\[(\d+) \+ l\]\n", simd)
+    assert unrolled, "the weight update is not unrolled"
+    block = simd[unrolled.end():simd.index(f"for i in range({unrolled.group(1)}, ", unrolled.end())]
+    assert block.count(f"{unrolled.group(2)} += w_new * w_new") == UNROLL
+    assert block.rstrip().endswith(f"LV[{unrolled.group(3)} + l] = {unrolled.group(2)}\n"
+                                   f"                    {unrolled.group(1)} += {UNROLL}")
+    for n in (1, 2, 5):
+        scenarios = _runs(SIMD_LANES, controller={"kind": "fsmrac", "N": n})
+        batch = simulate_batch([prepare(s) for s in scenarios])
+        assert batch[0].weights.shape[1] == 1 + 2 * n
+        for scenario, in_batch in zip(scenarios, batch):
+            assert_same_run(simulate(scenario), in_batch)
+
+
+def test_only_plain_loops_whose_copies_may_reorder_are_unrolled():
+    """lane_unroll.unrollable: the copies' shared statements all go before the one lane loop, so
+    they may not write what the lane loop reads; no calls or branches; and no loop variable whose
+    value is read after the loop."""
+    import ast
+
+    from fsmrac_cli.simulation.lane_unroll import unrollable
+
+    def verdict(source: str, after: str = "") -> bool:
+        loop = ast.parse(source).body[0]
+        segment = [loop] + ast.parse(after).body
+        return unrollable(loop, loop.body[:-1], loop.body[-1:], [segment], set())
+
+    assert verdict("for i in range(n):\n    b[i] = c[i]\n    s__0 += c[i] * w__0[i]\n")
+    assert verdict("for i in range(2, n):\n    x = c[i]\n    s__0 += x * w__0[i]\n")
+    assert not verdict("for i in range(n):\n    b[0] = c[i]\n    s__0 += b[0] * w__0[i]\n")  # read by the lanes
+    assert not verdict("for i in range(n):\n    s__0 += math.exp(w__0[i])\n")  # a call
+    assert not verdict("for i in range(n):\n    s__0 += w__0[i]\n", "k = i\n")  # i read after the loop
+    assert not verdict("for i in range(0, n, 2):\n    s__0 += w__0[i]\n")  # a step
 
 
 def test_the_fourier_regressor_is_kept_once_a_group_and_read_by_every_lane():
@@ -136,9 +182,9 @@ def test_the_fourier_regressor_is_kept_once_a_group_and_read_by_every_lane():
     simd = compiled.source[compiled.source.index(f"def kernel_{SIMD_LANES}("):]
     assert compiled.batch_wide == (1,) and f"\nBATCH_WIDE_{SIMD_LANES} = (1,)\n" in compiled.source
     assert "ctl_beta__v" not in simd and "ctl_beta__ld" not in simd and "pass\n" not in simd
-    assert re.search(r"\n(\s+)for q in range\(ctl1_N\):\n\1    ctl_beta__s\[0 \+ 1 \+ q\] = ctl1_hc\[q\]\n"
-                     r"\1    ctl_beta__s\[0 \+ 1 \+ ctl1_N \+ q\] = ctl1_hs\[q\]\n", simd)
-    update = re.search(r"for i in range\(ctl_W__v\.shape\[0\]\):\n\s+(lane_u\d+) = ctl_beta__s\[i\]\n"
+    assert re.search(r"\n(\s+)for q in range\([^\n]*, ctl1_N\):\n\1    ctl_beta__s\[0 \+ 1 \+ q\] = ctl1_hc\[q\]\n"
+                     r"\1    ctl_beta__s\[0 \+ 1 \+ ctl1_N \+ q\] = ctl1_hs\[q\]\n", simd)  # past the unrolled blocks
+    update = re.search(r"for i in range\([^\n]*, ctl_W__v\.shape\[0\]\):\n\s+(lane_u\d+) = ctl_beta__s\[i\]\n"
                        r"\s+for l in range\(n_lanes\):\n\s+w_new = LV\[\d+ \+ l\] \* ctl_W__v\[i, l\] \+ LV\[\d+ \+ l\] \* \1\n", simd)
     assert update and simd.count("VS[base + l, VSO[1]:VSO[2]] = ctl_beta__s\n") == 2
     assert "ctl_W__ld__v[:, l] = ctl_W__v[:, l]" in simd

@@ -57,7 +57,7 @@ _ENGINE_MODULES = ("fsmrac_cli.simulation.blocks", "fsmrac_cli.simulation.genera
                    "fsmrac_cli.simulation.skeleton", "fsmrac_cli.simulation.lanes",
                    "fsmrac_cli.simulation.lane_rewrite", "fsmrac_cli.simulation.lane_branches",
                    "fsmrac_cli.simulation.lane_vectors", "fsmrac_cli.simulation.lane_ast",
-                   "fsmrac_cli.simulation.vector_width")
+                   "fsmrac_cli.simulation.lane_unroll", "fsmrac_cli.simulation.vector_width")
 
 
 # ---------------------------------------------------------------------------

@@ -11,6 +11,7 @@ from .generator import Layout, TemplateError
 from .lane_ast import assigned as _assigned, copy_expr as _copy_expr, copy_stmt as _copy, names as _names
 from .lane_ast import loop_variable_only as _loop_variable_only, names_in_order as _names_in_order
 from .lane_branches import branches, guarded, rare_branch
+from .lane_unroll import unrolled_lines
 from .lane_vectors import SHARED_SUFFIX, batch_wide, drops, floats_before, stored
 from .skeleton import _indent
 
@@ -70,6 +71,7 @@ class LaneProgram:
         self.groups: list[Group] = []
         self._parsed: list[list[ast.stmt]] = []
         self._n_hoisted = 0
+        self._n_unrolled = 0
 
     # -- analysis ---------------------------------------------------------------------------
     def _per_run_name(self, name: str) -> bool:
@@ -272,6 +274,10 @@ class LaneProgram:
             else:
                 node = item.node
                 if isinstance(node, ast.For):
+                    unrolled = self._unrolled(node, item.bodies[0])
+                    if unrolled:
+                        lines += unrolled
+                        continue
                     lines.append(f"for {ast.unparse(node.target)} in {self._shared_text(node.iter)}:")
                     lines.append(_indent("\n".join(self._emit_items(item.bodies[0]) or ["pass"]), 1).rstrip("\n"))
                 else:
@@ -281,6 +287,16 @@ class LaneProgram:
                         lines.append("else:")
                         lines.append(_indent("\n".join(self._emit_items(item.bodies[1])), 1).rstrip("\n"))
         return lines
+
+    def _unrolled(self, node: ast.For, body: list[Item]) -> list[str]:
+        """A shared loop of shared statements and then one lane loop, unrolled (lane_unroll); []
+        where it does not qualify."""
+        if not body or not isinstance(body[-1], Group) or not all(
+                isinstance(b, Shared) and not b.bodies and not isinstance(b.node, ast.Pass) for b in body[:-1]):
+            return []
+        self._n_unrolled += 1
+        return unrolled_lines(node, [b.node for b in body[:-1]], body[-1].stmts, self, self._n_unrolled - 1,
+                              lambda: _Rewrite(self), lambda: self._emit_items(body))
 
     def _hoisted(self, body: list[ast.stmt]) -> tuple[list[str], list[ast.stmt]]:
         """A lane loop's loads that are the same for every lane (``ctl1_hc[q]``, ``ref_z[0]``), read
