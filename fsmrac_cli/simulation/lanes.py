@@ -14,7 +14,10 @@ The per-run code is rendered once, for lane 0, exactly as the scalar kernel's (i
   loop stays a register, as in the scalar kernel;
 - a per-run vector ``v`` (e.g. the weights) is an ``(n, L)`` array: ``v[i]`` becomes ``v[i, l]``;
 - a branch whose condition differs across runs stays a branch inside the lane loop: LLVM turns the
-  short ones into masked selects.
+  short ones into masked selects;
+- a shared loop around one lane loop (the weight update over the weights) is unrolled, several of its
+  iterations in one lane loop, with the sums it adds into kept in locals between them
+  (:mod:`.lane_unroll`).
 
 Divergence is per run: a run that fails a bound stops alone (its step, reason, states and vector
 states stored at once, as the run alone stores them when it stops), and its lane goes on computing
