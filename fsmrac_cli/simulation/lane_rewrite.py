@@ -69,7 +69,7 @@ class LaneProgram:
         self.helper_columns: set[str] = set()  # vectors (kernel names) passed whole to a helper
         self.segments: list[list[Item]] = []
         self.groups: list[Group] = []
-        self._parsed: list[list[ast.stmt]] = []
+        self.parsed: list[list[ast.stmt]] = []
         self._n_hoisted = 0
         self._n_unrolled = 0
 
@@ -123,8 +123,8 @@ class LaneProgram:
 
     def add(self, source: str) -> int:
         """Add a segment of per-run code (lane-0 source); returns its number for :meth:`emit`."""
-        self._parsed.append(ast.parse(source).body if source.strip() else [])
-        return len(self._parsed) - 1
+        self.parsed.append(ast.parse(source).body if source.strip() else [])
+        return len(self.parsed) - 1
 
     def _split(self, stmts: list[ast.stmt]) -> list[Item]:
         out: list[Item] = []
@@ -153,7 +153,7 @@ class LaneProgram:
     def finish(self) -> None:
         """Classify every name of every segment; decide which per-run scalars need an ``LV`` slot."""
         self._find_batch_wide()
-        self.segments = [self._split(stmts) for stmts in self._parsed]
+        self.segments = [self._split(stmts) for stmts in self.parsed]
         where: dict[str, set[int]] = {}
         for group in self.groups:
             for stmt in group.stmts:
@@ -186,19 +186,19 @@ class LaneProgram:
         """The batch-wide vectors (lane_vectors) and the per-run template temporaries: each depends on
         the other (a temporary set from a batch-wide vector is not per-run), so from every vector
         batch-wide down to those that stay so (a vector never stored is per-run data from the start)."""
-        self.batch_wide = set(self._copies) & stored(self._parsed)
+        self.batch_wide = set(self._copies) & stored(self.parsed)
         seen: dict = {}
         while True:
             self.raw = set()
-            while any(self._collect_raw(stmts) for stmts in self._parsed):
+            while any(self._collect_raw(stmts) for stmts in self.parsed):
                 pass
-            kept = batch_wide({v: self._copies[v] for v in self.batch_wide}, self._parsed, self._mentions_run, seen)
+            kept = batch_wide({v: self._copies[v] for v in self.batch_wide}, self.parsed, self._mentions_run, seen)
             if kept == self.batch_wide:
                 break
             self.batch_wide = kept
         self.chunk_copies = {self._copies[v] for v in self.batch_wide}
         self.vectors -= self.batch_wide | self.chunk_copies
-        self._parsed = [[s for s in stmts if not drops(s, self.chunk_copies)] for stmts in self._parsed]
+        self.parsed = [[s for s in stmts if not drops(s, self.chunk_copies)] for stmts in self.parsed]
 
     def _is_int(self, name: str, seen: frozenset = frozenset()) -> bool:
         """Whether every value assigned to ``name`` is an integer (an index kept across lane loops:
@@ -255,7 +255,7 @@ class LaneProgram:
                 for stmt in item.stmts:
                     done = rewriter.visit(_copy(stmt))
                     parts += done if isinstance(done, list) else [done]
-                before, parts = self._hoisted([p for p in parts if not isinstance(p, ast.Pass)])
+                before, parts = self.hoisted([p for p in parts if not isinstance(p, ast.Pass)])
                 body = [ast.unparse(ast.fix_missing_locations(part)) for part in parts]
                 if body:
                     # the lane count as a run-time value (n_lanes = L): with a literal trip count LLVM
@@ -278,10 +278,10 @@ class LaneProgram:
                     if unrolled:
                         lines += unrolled
                         continue
-                    lines.append(f"for {ast.unparse(node.target)} in {self._shared_text(node.iter)}:")
+                    lines.append(f"for {ast.unparse(node.target)} in {self.shared_text(node.iter)}:")
                     lines.append(_indent("\n".join(self._emit_items(item.bodies[0]) or ["pass"]), 1).rstrip("\n"))
                 else:
-                    lines.append(f"if {self._shared_text(node.test)}:")
+                    lines.append(f"if {self.shared_text(node.test)}:")
                     lines.append(_indent("\n".join(self._emit_items(item.bodies[0]) or ["pass"]), 1).rstrip("\n"))
                     if item.bodies[1]:
                         lines.append("else:")
@@ -294,11 +294,12 @@ class LaneProgram:
         if not body or not isinstance(body[-1], Group) or not all(
                 isinstance(b, Shared) and not b.bodies and not isinstance(b.node, ast.Pass) for b in body[:-1]):
             return []
-        self._n_unrolled += 1
-        return unrolled_lines(node, [b.node for b in body[:-1]], body[-1].stmts, self, self._n_unrolled - 1,
-                              lambda: _Rewrite(self), lambda: self._emit_items(body))
+        lines = unrolled_lines(node, [b.node for b in body[:-1]], body[-1].stmts, self, self._n_unrolled,
+                               lambda: _Rewrite(self), lambda: self._emit_items(body))
+        self._n_unrolled += bool(lines)
+        return lines
 
-    def _hoisted(self, body: list[ast.stmt]) -> tuple[list[str], list[ast.stmt]]:
+    def hoisted(self, body: list[ast.stmt]) -> tuple[list[str], list[ast.stmt]]:
         """A lane loop's loads that are the same for every lane (``ctl1_hc[q]``, ``ref_z[0]``), read
         unconditionally from an array the loop neither writes nor passes to a call, bound once before
         the loop: otherwise the vectoriser re-reads them per lane and checks on every entry that the
@@ -331,7 +332,7 @@ class LaneProgram:
 
         return before, [Hoist().visit(stmt) for stmt in body]
 
-    def _shared_text(self, expr: ast.expr) -> str:
+    def shared_text(self, expr: ast.expr) -> str:
         """A condition or range the same for every run (it may read a vector's ``.shape``)."""
         return ast.unparse(ast.fix_missing_locations(_Rewrite(self).visit(_copy_expr(expr))))
 

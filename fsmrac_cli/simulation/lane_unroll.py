@@ -151,13 +151,13 @@ def unrolled_lines(node: ast.For, shared: list[ast.stmt], lane: list[ast.stmt], 
                    rewriter: Callable[[], ast.NodeTransformer], rest: Callable[[], list[str]]) -> list[str]:
     """Source of the shared loop ``node`` (shared statements ``shared``, then one lane loop of the
     per-run statements ``lane``) unrolled, or [] where it does not qualify (:func:`unrollable`).
-    ``program``: the lane rewrite's :class:`~.lane_rewrite.LaneProgram` (its segments, batch-wide
-    vectors, shared expressions and hoisting); ``number`` names this loop's locals; ``rewriter``
+    ``program``: the lane rewrite's :class:`~.lane_rewrite.LaneProgram` (its parsed segments,
+    batch-wide vectors, ``shared_text`` and ``hoisted``); ``number`` names this loop's locals; ``rewriter``
     gives the per-lane rewrite of a statement, ``rest`` the loop's body as it was (the remainder)."""
-    if not unrollable(node, shared, lane, program._parsed, program.batch_wide):
+    if not unrollable(node, shared, lane, program.parsed, program.batch_wide):
         return []
     suffix, block = f"__u{number}", f"i_unrolled{number}"
-    header, step, start, stop = block_bounds(node, program._shared_text, block)
+    header, step, start, stop = block_bounds(node, program.shared_text, block)
     shared_copies, lane_copies = copies(node, shared, lane, block, suffix)
     inner = [ast.unparse(ast.fix_missing_locations(rewriter().visit(stmt) if names(stmt) & program.batch_wide
                                                    else stmt)) for stmt in shared_copies]
@@ -165,7 +165,7 @@ def unrolled_lines(node: ast.For, shared: list[ast.stmt], lane: list[ast.stmt], 
     for stmt in lane_copies:
         done = per_lane.visit(stmt)
         parts += done if isinstance(done, list) else [done]
-    before, parts = program._hoisted([p for p in parts if not isinstance(p, ast.Pass)])
+    before, parts = program.hoisted([p for p in parts if not isinstance(p, ast.Pass)])
     body = [ast.unparse(ast.fix_missing_locations(p)) for p in sums_in_registers(parts, suffix)]
     inner += before + ["for l in range(n_lanes):", _indent("\n".join(body), 1).rstrip("\n"), step]
     return header + [_indent("\n".join(inner), 1).rstrip("\n"), f"for {node.target.id} in range({start}, {stop}):",
