@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import ast
 from dataclasses import dataclass, field
-from typing import Union
+from typing import Callable, Optional, Union
 
 from .generator import Layout, TemplateError
 from .lane_ast import assigned as _assigned, copy_expr as _copy_expr, copy_stmt as _copy, names as _names
@@ -250,27 +250,10 @@ class LaneProgram:
         lines: list[str] = []
         for item in items:
             if isinstance(item, Group):
-                rewriter = _Rewrite(self)
-                parts: list[ast.stmt] = []
-                for stmt in item.stmts:
-                    done = rewriter.visit(_copy(stmt))
-                    parts += done if isinstance(done, list) else [done]
-                before, parts = self.hoisted([p for p in parts if not isinstance(p, ast.Pass)])
-                body = [ast.unparse(ast.fix_missing_locations(part)) for part in parts]
-                if body:
-                    # the lane count as a run-time value (n_lanes = L): with a literal trip count LLVM
-                    # unrolls the loop whole, and the SLP vectoriser, unable to prove LV, the vectors
-                    # and the shared arrays apart, leaves most of it scalar; the loop vectoriser
-                    # vectorises it behind run-time alias checks (measured on the challenge, with
-                    # the hoisting below: 2.6x a run alone, against 1.7x with the literal)
-                    loop = ["for l in range(n_lanes):", _indent("\n".join(body), 1).rstrip("\n")]
-                    lines += before + (guarded(parts[0], loop) if rare_branch(parts) else loop)
+                lines += self.lane_loop(item.stmts)
             elif not item.bodies:
                 if not isinstance(item.node, ast.Pass):
-                    node = item.node
-                    if _names(node) & self.batch_wide:
-                        node = ast.fix_missing_locations(_Rewrite(self).visit(_copy(node)))
-                    lines.append(ast.unparse(node))
+                    lines.append(self.shared_line(item.node))
             else:
                 node = item.node
                 if isinstance(node, ast.For):
@@ -288,6 +271,34 @@ class LaneProgram:
                         lines.append(_indent("\n".join(self._emit_items(item.bodies[1])), 1).rstrip("\n"))
         return lines
 
+    def lane_loop(self, stmts: list[ast.stmt], finish: Optional[Callable] = None) -> list[str]:
+        """The lane loop of the per-run statements ``stmts`` (rewritten on copies), its lane-uniform loads
+        bound before it (:meth:`_hoisted`); ``finish`` edits the rewritten statements last (lane_unroll's
+        sums in registers). [] if nothing is left to run."""
+        rewriter = _Rewrite(self)
+        parts: list[ast.stmt] = []
+        for stmt in stmts:
+            done = rewriter.visit(_copy(stmt))
+            parts += done if isinstance(done, list) else [done]
+        before, parts = self._hoisted([p for p in parts if not isinstance(p, ast.Pass)])
+        parts = finish(parts) if finish is not None else parts
+        body = [ast.unparse(ast.fix_missing_locations(part)) for part in parts]
+        if not body:
+            return []
+        # the lane count as a run-time value (n_lanes = L): with a literal trip count LLVM unrolls the
+        # loop whole, and the SLP vectoriser, unable to prove LV, the vectors and the shared arrays
+        # apart, leaves most of it scalar; the loop vectoriser vectorises it behind run-time alias
+        # checks (measured on the challenge, with the hoisting below: 2.6x a run alone, against 1.7x
+        # with the literal)
+        loop = ["for l in range(n_lanes):", _indent("\n".join(body), 1).rstrip("\n")]
+        return before + (guarded(parts[0], loop) if rare_branch(parts) else loop)
+
+    def shared_line(self, node: ast.stmt) -> str:
+        """A statement the same for every run; a batch-wide vector in it is the group's copy."""
+        if _names(node) & self.batch_wide:
+            node = ast.fix_missing_locations(_Rewrite(self).visit(_copy(node)))
+        return ast.unparse(node)
+
     def _unrolled(self, node: ast.For, body: list[Item]) -> list[str]:
         """A shared loop of shared statements and then one lane loop, unrolled (lane_unroll); []
         where it does not qualify."""
@@ -295,11 +306,11 @@ class LaneProgram:
                 isinstance(b, Shared) and not b.bodies and not isinstance(b.node, ast.Pass) for b in body[:-1]):
             return []
         lines = unrolled_lines(node, [b.node for b in body[:-1]], body[-1].stmts, self, self._n_unrolled,
-                               lambda: _Rewrite(self), lambda: self._emit_items(body))
+                               lambda: self._emit_items(body))
         self._n_unrolled += bool(lines)
         return lines
 
-    def hoisted(self, body: list[ast.stmt]) -> tuple[list[str], list[ast.stmt]]:
+    def _hoisted(self, body: list[ast.stmt]) -> tuple[list[str], list[ast.stmt]]:
         """A lane loop's loads that are the same for every lane (``ctl1_hc[q]``, ``ref_z[0]``), read
         unconditionally from an array the loop neither writes nor passes to a call, bound once before
         the loop: otherwise the vectoriser re-reads them per lane and checks on every entry that the

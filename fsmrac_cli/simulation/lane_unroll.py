@@ -92,7 +92,7 @@ def copies(node: ast.For, shared: list[ast.stmt], lane: list[ast.stmt], block: s
     """The shared and lane statements of ``UNROLL`` iterations: in copy ``j`` the loop variable is
     ``block + j`` and each name the shared statements set is renamed ``<name><suffix>_<j>``."""
     variable = node.target.id
-    renamed = set().union(*(assigned(stmt) for stmt in shared)) if shared else set()
+    renamed = set().union(*(assigned(stmt) for stmt in shared))
     out_shared: list[ast.stmt] = []
     out_lane: list[ast.stmt] = []
     for j in range(UNROLL):
@@ -148,26 +148,19 @@ def block_bounds(node: ast.For, text: Callable[[ast.expr], str], block: str) -> 
 
 
 def unrolled_lines(node: ast.For, shared: list[ast.stmt], lane: list[ast.stmt], program, number: int,
-                   rewriter: Callable[[], ast.NodeTransformer], rest: Callable[[], list[str]]) -> list[str]:
+                   rest: Callable[[], list[str]]) -> list[str]:
     """Source of the shared loop ``node`` (shared statements ``shared``, then one lane loop of the
     per-run statements ``lane``) unrolled, or [] where it does not qualify (:func:`unrollable`).
-    ``program``: the lane rewrite's :class:`~.lane_rewrite.LaneProgram` (its parsed segments,
-    batch-wide vectors, ``shared_text`` and ``hoisted``); ``number`` names this loop's locals; ``rewriter``
-    gives the per-lane rewrite of a statement, ``rest`` the loop's body as it was (the remainder)."""
+    ``program``: the lane rewrite's :class:`~.lane_rewrite.LaneProgram` (its parsed segments and
+    batch-wide vectors; it renders shared expressions and statements and lane loops); ``number``
+    names this loop's locals; ``rest`` gives the loop's body as it was (the remainder)."""
     if not unrollable(node, shared, lane, program.parsed, program.batch_wide):
         return []
     suffix, block = f"__u{number}", f"i_unrolled{number}"
     header, step, start, stop = block_bounds(node, program.shared_text, block)
     shared_copies, lane_copies = copies(node, shared, lane, block, suffix)
-    inner = [ast.unparse(ast.fix_missing_locations(rewriter().visit(stmt) if names(stmt) & program.batch_wide
-                                                   else stmt)) for stmt in shared_copies]
-    per_lane, parts = rewriter(), []
-    for stmt in lane_copies:
-        done = per_lane.visit(stmt)
-        parts += done if isinstance(done, list) else [done]
-    before, parts = program.hoisted([p for p in parts if not isinstance(p, ast.Pass)])
-    body = [ast.unparse(ast.fix_missing_locations(p)) for p in sums_in_registers(parts, suffix)]
-    inner += before + ["for l in range(n_lanes):", _indent("\n".join(body), 1).rstrip("\n"), step]
+    inner = [program.shared_line(stmt) for stmt in shared_copies]
+    inner += program.lane_loop(lane_copies, lambda parts: sums_in_registers(parts, suffix)) + [step]
     return header + [_indent("\n".join(inner), 1).rstrip("\n"), f"for {node.target.id} in range({start}, {stop}):",
                      _indent("\n".join(rest() or ["pass"]), 1).rstrip("\n")]
 
