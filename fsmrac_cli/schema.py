@@ -23,20 +23,27 @@ INT_LIMIT = 2**63
 _OTHER = object()  # "not this type", but not a number problem either
 
 
+#: an annotation's (origin, args), kept: every numeric field of every section asks at each validation
+_PARTS: dict = {}
+
+
+def _parts(annotation: Any) -> tuple:
+    try:
+        return _PARTS[annotation]
+    except KeyError:
+        return _PARTS.setdefault(annotation, (typing.get_origin(annotation), typing.get_args(annotation)))
+    except TypeError:  # an unhashable annotation (metadata without a hash)
+        return typing.get_origin(annotation), typing.get_args(annotation)
+
+
 def _number_problem(value: Any, annotation: Any):
     """None if ``value`` may go on to pydantic for ``annotation``; a text if it is a
     non-number given for a number; ``_OTHER`` if it does not fit for another reason."""
-    origin, args = typing.get_origin(annotation), typing.get_args(annotation)
+    if annotation is float or annotation is int:  # most fields: asked first
+        return _plain_number_problem(value, annotation)
+    origin, args = _parts(annotation)
     if origin is typing.Annotated:
         return _number_problem(value, args[0])
-    if annotation in (float, int):
-        if isinstance(value, bool):
-            return "not true or false"
-        if isinstance(value, (str, bytes)):
-            return "not text"
-        if annotation is int and isinstance(value, (int, float)) and math.isfinite(value) and abs(value) >= INT_LIMIT:
-            return "a whole number within ±2**63"
-        return None
     if annotation is type(None):
         return None if value is None else _OTHER
     if origin is Literal:
@@ -53,6 +60,17 @@ def _number_problem(value: Any, annotation: Any):
             if isinstance(problem, str):
                 return problem
         return None
+    return None
+
+
+def _plain_number_problem(value: Any, annotation: type):
+    """:func:`_number_problem` for ``float`` or ``int`` itself."""
+    if isinstance(value, bool):
+        return "not true or false"
+    if isinstance(value, (str, bytes)):
+        return "not text"
+    if annotation is int and isinstance(value, (int, float)) and math.isfinite(value) and abs(value) >= INT_LIMIT:
+        return "a whole number within ±2**63"
     return None
 
 

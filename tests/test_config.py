@@ -217,6 +217,23 @@ def test_numbers_are_strict_and_finite(tmp_path, value, message):
     assert _error(tmp_path, f"name: x\ncontroller: {{kind: mfc}}\nduration: {value}\n") == f"{tmp_path / 'bad.yaml'}: {message}"
 
 
+def test_a_number_annotation_is_read_alike_whether_its_parts_are_kept_or_unhashable():
+    """schema._number_problem keeps each annotation's origin and arguments; an annotation that cannot
+    be a key (metadata without a hash) is read each time, with the same answers."""
+    from typing import Annotated, Optional
+
+    from fsmrac_cli.schema import _OTHER, _number_problem
+
+    for metadata in ("kept", {"unhashable": True}):
+        annotation = Annotated[Optional[float], metadata]
+        assert _number_problem(True, annotation) == "not true or false"
+        assert _number_problem("5", annotation) == "not text"
+        assert _number_problem(None, annotation) is None and _number_problem(0.5, annotation) is None
+    assert _number_problem(2**63, int) == "a whole number within ±2**63" and _number_problem(2**63 - 1, int) is None
+    assert _number_problem([1.0, "x"], tuple[float, ...]) == "not text"
+    assert _number_problem(3.0, type(None)) is _OTHER
+
+
 @pytest.mark.parametrize("text, field", [
     ("controller: {kind: mfc, Qz: [.nan, .nan, .nan, .nan, .nan, .nan]}", "controller.Qz[0]"),
     ("controller: {kind: fsmrac, T: .inf}", "controller.T"),

@@ -19,6 +19,10 @@ def _finite(value) -> bool:
 
     if value is None:  # an absent part (e.g. a law without a nominal part)
         return True
+    if isinstance(value, float):  # most of a design's values: no array needed
+        return math.isfinite(value)
+    if isinstance(value, int):  # sizes, counts
+        return True
     try:
         array = np.asarray(value, dtype=float)
     except (TypeError, ValueError):
