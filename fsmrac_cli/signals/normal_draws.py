@@ -1,5 +1,5 @@
 """Standard normal draws bit for bit those of ``numpy.random.Generator(PCG64).standard_normal``, in
-about 0.42x the time (measured in turn, docs/performance.md): the roll-rate noise is half a million
+under half the time (measured in turn, docs/performance.md): the roll-rate noise is half a million
 draws per 50 s run, most of what a Monte Carlo run costs outside its kernel.
 
 NumPy draws a standard normal with the 256-level ziggurat of Marsaglia & Tsang (2000, J. Stat.
@@ -72,13 +72,27 @@ def _next_word(hi, lo, inc_hi, inc_lo):
     return new_hi, new_lo, (folded >> rotation) | (folded << ((_U64 - rotation) & _U63))
 
 
+@intrinsic
+def _sign_flipped(typingctx, x, bit):
+    """``x`` with its sign bit xor-ed with ``bit`` (a uint64, 0 or 1): ``-x`` where it is 1, exactly
+    (IEEE 754 negation is that bit; -0.0 included), in two integer instructions."""
+    def codegen(context, builder, signature, args):
+        from llvmlite import ir
+
+        bits = builder.bitcast(args[0], ir.IntType(64))
+        sign = builder.shl(args[1], ir.Constant(ir.IntType(64), 63))
+        return builder.bitcast(builder.xor(bits, sign), ir.DoubleType())
+    return types.float64(types.float64, types.uint64), codegen
+
+
 @njit(cache=True, inline="always")
 def _signed(magnitude, word):
-    """``magnitude`` with the sign that bit 8 of ``word`` gives (NumPy's ``if (sign) x = -x``), without
-    a branch: the sign is random, so a branch mispredicts on half the draws (the loop takes 0.70x the
-    time without it, docs/performance.md); a product with 1.0 - 2.0 * bit, exactly +1 or -1, is exact
-    (-0.0 too)."""
-    return magnitude * (1.0 - 2.0 * np.float64((word >> _U8) & _U1))
+    """``magnitude`` (>= 0) with the sign that bit 8 of ``word`` gives (NumPy's ``if (sign) x = -x``),
+    without a branch: the sign is random, so a branch mispredicts on half the draws (the loop took
+    0.70x the time without it, docs/performance.md). The sign bit is set directly: the same bits as
+    the negation, and 0.83x the time of the product with ``1.0 - 2.0 * bit`` this replaced (its
+    integer-to-float conversion, subtraction and multiplication)."""
+    return _sign_flipped(magnitude, (word >> _U8) & _U1)
 
 
 @njit(cache=True)
@@ -131,7 +145,7 @@ def _fill(state, out, begin, wi, ki, fi, tail_r, margin):
             if handed:
                 state[0], state[1] = hi, lo
                 return i
-        out[i] = x
+        out[np.uint64(i)] = x  # an unsigned index: numba tests no negative wraparound
     state[0], state[1] = hi, lo
     return out.size
 
