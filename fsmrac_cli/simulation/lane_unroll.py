@@ -138,13 +138,13 @@ def sums_in_registers(body: list[ast.stmt], suffix: str) -> list[ast.stmt]:
     return load + [Local().visit(stmt) for stmt in body] + store
 
 
-def block_bounds(node: ast.For, text: Callable[[ast.expr], str], block: str) -> tuple[list[str], str, str, str]:
-    """The unrolled loop's set-up and header, the statement that ends its body, and the start and
-    stop of the remainder, as source (``text`` renders a shared expression): whole blocks of
-    ``UNROLL`` iterations from the start, then the rest (a ``while`` loop: numba's ``range`` with a
-    step measured slower here)."""
+def block_bounds(node: ast.For, text: Callable[[ast.expr], str], block: str) -> tuple[list[str], str, str]:
+    """The unrolled loop's set-up and header, the statement that ends its body, and the loop's stop,
+    as source (``text`` renders a shared expression): whole blocks of ``UNROLL`` iterations from the
+    start, counted by ``block``, where the remainder then starts (a ``while`` loop: numba's ``range``
+    with a step measured slower here)."""
     start, stop = (text(e) for e in _range_bounds(node))
-    return [f"{block} = {start}", f"while {block} + {UNROLL - 1} < {stop}:"], f"{block} += {UNROLL}", block, stop
+    return [f"{block} = {start}", f"while {block} + {UNROLL - 1} < {stop}:"], f"{block} += {UNROLL}", stop
 
 
 def unrolled_lines(node: ast.For, shared: list[ast.stmt], lane: list[ast.stmt], program, number: int,
@@ -157,11 +157,11 @@ def unrolled_lines(node: ast.For, shared: list[ast.stmt], lane: list[ast.stmt], 
     if not unrollable(node, shared, lane, program.parsed, program.batch_wide):
         return []
     suffix, block = f"__u{number}", f"i_unrolled{number}"
-    header, step, start, stop = block_bounds(node, program.shared_text, block)
+    header, step, stop = block_bounds(node, program.shared_text, block)
     shared_copies, lane_copies = copies(node, shared, lane, block, suffix)
     inner = [program.shared_line(stmt) for stmt in shared_copies]
     inner += program.lane_loop(lane_copies, lambda parts: sums_in_registers(parts, suffix)) + [step]
-    return header + [_indent("\n".join(inner), 1).rstrip("\n"), f"for {node.target.id} in range({start}, {stop}):",
+    return header + [_indent("\n".join(inner), 1).rstrip("\n"), f"for {node.target.id} in range({block}, {stop}):",
                      _indent("\n".join(rest() or ["pass"]), 1).rstrip("\n")]
 
 
