@@ -166,7 +166,9 @@ def test_editing_a_component_never_runs_stale_code_and_a_warm_run_loads_from_cac
     from concurrent.futures import ThreadPoolExecutor
 
     root = tmp_path / "copy"
-    shutil.copytree(ROOT / "fsmrac_cli", root / "fsmrac_cli", ignore=shutil.ignore_patterns("__pycache__"))
+    # numba's caches of the package's own functions come along (their index checks the source
+    # file's time and size, which copytree keeps), so the probes compile only the kernels
+    shutil.copytree(ROOT / "fsmrac_cli", root / "fsmrac_cli", ignore=shutil.ignore_patterns("*.pyc"))
     cache = tmp_path / "kernels"
     # two processes meet the new kernel at once: one compiles it (engine.Compiled.ready holds the
     # module's lock meanwhile), the other waits and loads numba's cache of it
